@@ -27,7 +27,7 @@ describe('LiveSession (live worker core)', () => {
     const session = new fusion.LiveSession('');
     const { messages, rows } = feed(session, demo, 7);
     const L = session.rowLength;
-    expect(L).toBe(27);
+    expect(L).toBe(36);
     expect(messages.map((m) => m.type)).toEqual(expect.arrayContaining(['log_start', 'device_info', 'calibration', 'status']));
     const n = rows.length / L;
     expect(n).toBe(11_429); // every sample of the demo
@@ -42,6 +42,10 @@ describe('LiveSession (live worker core)', () => {
     const g = Math.hypot(rows[LiveRow.acc], rows[LiveRow.acc + 1], rows[LiveRow.acc + 2]);
     expect(g).toBeGreaterThan(9.5);
     expect(g).toBeLessThan(10.1);
+    // The raw counts ride along (calibration fits take them): nominal scale (0.244 mg per count in the demo) × counts ≈ the row's m/s².
+    const counts = Math.hypot(rows[LiveRow.rawAcc], rows[LiveRow.rawAcc + 1], rows[LiveRow.rawAcc + 2]);
+    expect(Number.isInteger(rows[LiveRow.rawAcc])).toBe(true);
+    expect(counts * 0.244e-3 * 9.80665).toBeCloseTo(g, 0);
     // Time since the node's first sample, ≈ 95 Hz.
     expect(rows[(n - 1) * L + LiveRow.tS]).toBeCloseTo(120, 0);
     session.free();

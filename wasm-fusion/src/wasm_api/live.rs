@@ -16,7 +16,7 @@ use crate::protocol::messages::{Calibration, DeviceInfo, Sample};
 use crate::protocol::{Decoded, Decoder, Message};
 
 /// Floats per sample row of [`LiveSession::take_samples`].
-pub const LIVE_ROW: usize = 27;
+pub const LIVE_ROW: usize = 36;
 
 struct LiveNode {
     node_id: u8,
@@ -54,7 +54,8 @@ impl LiveSession {
     /// Floats per row of `takeSamples`: node id, t (s since the node's first sample),
     /// acc x y z (m/s²), gyr x y z (rad/s), mag x y z (µT or local field), filter quaternion
     /// w x y z (ENU), on-board quaternion w x y z (ENU), filter flags, SAMPLE flags, then
-    /// yaw pitch roll (°) of the filter and of the on-board quaternion.
+    /// yaw pitch roll (°) of the filter and of the on-board quaternion, then the SAMPLE's raw
+    /// counts acc x y z, gyr x y z, mag x y z (what calibration fits take).
     #[wasm_bindgen(getter, js_name = rowLength)]
     pub fn row_length(&self) -> usize {
         LIVE_ROW
@@ -132,6 +133,20 @@ impl LiveSession {
             _ => super::protocol::encode_simple_command(self.seq, name),
         }
     }
+
+    /// Frame a CAL_SET (see `encodeCalSet`) numbered by this session.
+    #[wasm_bindgen(js_name = calSet)]
+    pub fn cal_set(&mut self, cal_seq: u32, flags: u16, coefficients: &[f32]) -> Result<Vec<u8>, JsError> {
+        self.seq = self.seq.wrapping_add(1);
+        super::protocol::encode_cal_set(self.seq, cal_seq, flags, coefficients)
+    }
+
+    /// Sequence number of the last frame `command` or `calSet` made: the device's ACK, NACK
+    /// or CAL_ACK carries it as `req_seq`.
+    #[wasm_bindgen(getter, js_name = lastSeq)]
+    pub fn last_seq(&self) -> u8 {
+        self.seq
+    }
 }
 
 impl LiveSession {
@@ -170,5 +185,6 @@ impl LiveSession {
         self.rows.push(f32::from(s.flags));
         self.rows.extend(EulerZyx::from_orientation(&q).to_degrees().map(|v| v as f32));
         self.rows.extend(euler_deg_from_quaternions(&onboard));
+        self.rows.extend(s.acc.iter().chain(&s.gyr).chain(&s.mag).map(|&c| f32::from(c)));
     }
 }

@@ -4,7 +4,8 @@
 import { BoardView } from '../views/board-view';
 import { OrientationReadout } from '../views/orientation-readout';
 import { LivePlots, SampleWindow } from '../views/live-plots';
-import { LiveRow, type LiveReply } from '../worker/live-messages';
+import { LiveRow, type LiveReply, type ModuleRequest } from '../worker/live-messages';
+import type { ModuleChannel, ModuleListener } from './module-channel';
 import { openSerialLink, openWebSocketLink, requestSerialLink, webSerialAvailable, type ByteLink } from './transport';
 import { LiveRecorder } from './live-recorder';
 
@@ -52,7 +53,8 @@ export class LiveView {
   private nodes = new Map<number, NodeState>();
   private selected = -1;
   private nextCommandId = 1;
-  private readonly framed = new Map<number, (bytes: Uint8Array) => void>();
+  private readonly framed = new Map<number, (frame: { bytes: Uint8Array; seq: number }) => void>();
+  private readonly listeners = new Set<ModuleListener>();
   private info?: Record<string, unknown>;
   private status?: Record<string, unknown>;
   private linkErrors = 0;
@@ -139,13 +141,36 @@ export class LiveView {
   }
 
   /** Frame a command in the worker (the protocol lives in wasm-fusion) and write it. */
-  private async send(link: ByteLink, name: string): Promise<void> {
+  private send(link: ByteLink, name: string): Promise<number> {
+    return this.request(link, { kind: 'command', name });
+  }
+
+  /** Frame a request in the worker and write it; resolves with its sequence number. */
+  private async request(link: ByteLink, request: ModuleRequest): Promise<number> {
     const id = this.nextCommandId++;
-    const bytes = await new Promise<Uint8Array>((resolve) => {
+    const frame = await new Promise<{ bytes: Uint8Array; seq: number }>((resolve) => {
       this.framed.set(id, resolve);
-      this.worker.postMessage({ type: 'command', id, name });
+      this.worker.postMessage({ type: 'command', id, request });
     });
-    await link.write(bytes);
+    await link.write(frame.bytes);
+    return frame.seq;
+  }
+
+  /** The selected module, for the calibration wizard; undefined when none is streaming. */
+  channel(): ModuleChannel | undefined {
+    const link = this.link;
+    const info = this.info;
+    if (!link || !info || !this.nodes.has(this.selected)) return undefined;
+    return {
+      label: link.label,
+      nodeId: this.selected,
+      info,
+      send: (request) => (this.link === link ? this.request(link, request) : Promise.reject(new Error('the module is no longer connected'))),
+      subscribe: (listener) => {
+        this.listeners.add(listener);
+        return () => this.listeners.delete(listener);
+      },
+    };
   }
 
   private async disconnect(): Promise<void> {
@@ -164,6 +189,7 @@ export class LiveView {
   }
 
   private onClosed(reason: string): void {
+    for (const l of [...this.listeners]) l.closed?.(reason);
     if (this.userClosed || !this.link) return;
     this.link = undefined;
     this.info = undefined;
@@ -260,6 +286,7 @@ export class LiveView {
   private onWorker(msg: LiveReply): void {
     if (msg.type === 'messages') {
       for (const m of msg.messages) {
+        for (const l of this.listeners) l.message?.(m);
         if (m.type === 'device_info') {
           this.info = m;
           this.renderDevice();
@@ -275,13 +302,14 @@ export class LiveView {
       this.calibrated = msg.calibrated;
       const now = performance.now();
       for (let off = 0; off < msg.rows.length; off += msg.rowLength) this.onRow(msg.rows.subarray(off, off + msg.rowLength), now);
+      for (const l of this.listeners) l.rows?.(msg.rows, msg.rowLength);
       this.oldestUnrendered = Math.min(this.oldestUnrendered, msg.receivedMs);
       if (!this.frameRequested) {
         this.frameRequested = true;
         requestAnimationFrame(() => this.render());
       }
     } else if (msg.type === 'frame') {
-      this.framed.get(msg.id)?.(msg.bytes);
+      this.framed.get(msg.id)?.(msg);
       this.framed.delete(msg.id);
     } else {
       this.el.status.textContent = `Live decoding failed: ${msg.message}`;

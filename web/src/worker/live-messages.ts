@@ -1,13 +1,18 @@
 // Messages between the UI thread and the live worker.
 
+/** A request to a module: a command without arguments by name ("get_info", "start_stream",
+ * "save_calibration", "cal_get", …), or new calibration coefficients (CAL_SET; the 33 values in
+ * the wire order of docs/protocol.md). */
+export type ModuleRequest = { kind: 'command'; name: string } | { kind: 'cal_set'; calSeq: number; flags: number; coefficients: number[] };
+
 export type LiveRequest =
   /** A new link: forget previous modules; fuse with `filter` ("" = default). */
   | { type: 'start'; filter: string }
   /** Bytes read from the link, in any chunks; `receivedMs` is when they reached the page
    * (performance.now() of the UI thread), echoed back with their samples to measure latency. */
   | { type: 'bytes'; bytes: ArrayBuffer; receivedMs: number }
-  /** Frame a command (e.g. "get_info", "start_stream") for the link. */
-  | { type: 'command'; id: number; name: string }
+  /** Frame a request for the link. */
+  | { type: 'command'; id: number; request: ModuleRequest }
   | { type: 'stop' };
 
 export type LiveReply =
@@ -15,8 +20,9 @@ export type LiveReply =
   | { type: 'samples'; rows: Float32Array; rowLength: number; linkErrors: number; calibrated: boolean; receivedMs: number }
   /** Decoded messages other than samples (fields as in docs/protocol.md, `type` lower case). */
   | { type: 'messages'; messages: Record<string, unknown>[] }
-  /** The frame of a `command` request, to write to the link. */
-  | { type: 'frame'; id: number; bytes: Uint8Array }
+  /** The frame of a `command` request, to write to the link; `seq` is its sequence number,
+   * which the device's ACK, NACK or CAL_ACK carries as `req_seq`. */
+  | { type: 'frame'; id: number; bytes: Uint8Array; seq: number }
   | { type: 'error'; message: string };
 
 /** Offsets in a sample row. */
@@ -32,4 +38,8 @@ export const LiveRow = {
   sampleFlags: 20,
   filterEuler: 21,
   onboardEuler: 24,
+  /** The SAMPLE's raw counts: acc x y z, gyr x y z, mag x y z. */
+  rawAcc: 27,
+  rawGyr: 30,
+  rawMag: 33,
 } as const;

@@ -33,8 +33,9 @@ self.onmessage = async (event: MessageEvent<LiveRequest>) => {
       }
       case 'command': {
         session ??= new LiveSession('');
-        const bytes = session.command(req.name);
-        post({ type: 'frame', id: req.id, bytes }, [bytes.buffer as ArrayBuffer]);
+        const r = req.request;
+        const bytes = r.kind === 'cal_set' ? session.calSet(r.calSeq, r.flags, Float32Array.from(r.coefficients)) : session.command(r.name);
+        post({ type: 'frame', id: req.id, bytes, seq: session.lastSeq }, [bytes.buffer as ArrayBuffer]);
         break;
       }
       case 'stop':
