@@ -239,6 +239,63 @@ impl CalibrationSet {
     }
 }
 
+/// Coefficients of the module's calibration block (CAL_SET / CALIBRATION, docs/protocol.md), in
+/// its wire order: accelerometer X (12, g per count) and σ (3, g), gyroscope offset (3) and σ (3)
+/// in counts, magnetometer MR (9, to the unit sphere) and MR0 (3, counts).
+pub const DEVICE_COEFFICIENTS: usize = 33;
+
+/// The raw unit of a section fitted to a module's raw counts (the only ones a module takes).
+pub const RAW_COUNTS: &str = "LSB";
+
+/// Dead band flags of the block: bit 0 accelerometer, bit 1 gyroscope.
+pub const DEVICE_FLAG_ACC_DEADBAND: u16 = 1;
+pub const DEVICE_FLAG_GYR_DEADBAND: u16 = 2;
+
+impl CalibrationSet {
+    /// The module's calibration block with this set's sections put in: `current` is the block
+    /// in force (the sections this set lacks keep its values). Every section must have been
+    /// fitted to the module's raw counts; the magnetometer is rescaled to the unit sphere the
+    /// firmware works with.
+    pub fn device_block(&self, current: &[f64; DEVICE_COEFFICIENTS], current_flags: u16) -> Result<([f64; DEVICE_COEFFICIENTS], u16), String> {
+        let counts = |info: &SensorInfo, name: &str| {
+            if info.raw_unit == RAW_COUNTS {
+                Ok(())
+            } else {
+                Err(format!("the {name} calibration was fitted to data in \"{}\", not to the module's raw counts: it cannot be sent to a module", info.raw_unit))
+            }
+        };
+        let (mut k, mut flags) = (*current, current_flags);
+        let mut put = |at: usize, values: &[f64]| k[at..at + values.len()].copy_from_slice(values);
+        if let Some(a) = &self.accelerometer {
+            counts(&a.info, "accelerometer")?;
+            put(0, a.calibration.matrix.as_flattened());
+            put(12, &a.calibration.sigma_g);
+            flags = set_flag(flags, DEVICE_FLAG_ACC_DEADBAND, a.calibration.deadband);
+        }
+        if let Some(g) = &self.gyroscope {
+            counts(&g.info, "gyroscope")?;
+            put(15, &g.calibration.offset);
+            put(18, &g.calibration.sigma);
+            flags = set_flag(flags, DEVICE_FLAG_GYR_DEADBAND, g.calibration.deadband);
+        }
+        if let Some(m) = &self.magnetometer {
+            counts(&m.info, "magnetometer")?;
+            let unit = 1.0 / m.calibration.target_radius;
+            let mr: Vec<f64> = m.calibration.soft_iron.as_flattened().iter().map(|v| v * unit).collect();
+            put(21, &mr);
+            put(30, &m.calibration.hard_iron);
+        }
+        if let Some(i) = k.iter().position(|v| !v.is_finite()) {
+            return Err(format!("coefficient {i} of the calibration block is not a finite number"));
+        }
+        Ok((k, flags))
+    }
+}
+
+fn set_flag(flags: u16, bit: u16, on: bool) -> u16 {
+    if on { flags | bit } else { flags & !bit }
+}
+
 /// Typed access to the members of one section, with errors that name them.
 struct Reader<'a> {
     v: &'a Json,
@@ -297,6 +354,29 @@ pub fn iso8601_utc(unix_s: i64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn device_block_puts_the_sections_in_wire_order() {
+        let mut set = example();
+        set.magnetometer.as_mut().unwrap().info.raw_unit = RAW_COUNTS.into();
+        let current: [f64; DEVICE_COEFFICIENTS] = std::array::from_fn(|i| 1000.0 + i as f64);
+        let (k, flags) = set.device_block(&current, DEVICE_FLAG_ACC_DEADBAND).unwrap();
+        assert_eq!(k[0..3], [6.1e-5, 1e-7, -2e-7]);
+        assert_eq!(k[9..12], [0.01, -0.02, 0.03]);
+        assert_eq!(k[12], 0.003);
+        assert_eq!(k[15..18], [12.0, -30.5, 4.25]);
+        assert_eq!(k[18], 30.0);
+        assert!((k[21] - 1.01 / 48.2).abs() < 1e-15, "MR rescaled to the unit sphere");
+        assert_eq!(k[30..33], [10.0, -20.0, 5.5]);
+        assert_eq!(flags, DEVICE_FLAG_GYR_DEADBAND, "acc dead band off, gyro on");
+        // A set without a gyroscope keeps the module's values.
+        set.gyroscope = None;
+        let (k, _) = set.device_block(&current, 0).unwrap();
+        assert_eq!(k[15..21], current[15..21]);
+        // A fit to other data than counts is refused with its unit named.
+        set.magnetometer.as_mut().unwrap().info.raw_unit = "µT".into();
+        assert!(set.device_block(&current, 0).unwrap_err().contains("\"µT\""));
+    }
 
     fn example() -> CalibrationSet {
         let info = |raw: &str, range: f64, unit: &str, out: &str| SensorInfo { raw_unit: raw.into(), range: Some(range), range_unit: unit.into(), output_unit: out.into() };

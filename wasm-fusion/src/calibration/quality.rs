@@ -53,12 +53,37 @@ pub fn sphere_cell(v: [f64; 3]) -> usize {
     first + ((longitude / (2.0 * std::f64::consts::PI) * cells as f64) as usize).min(cells - 1)
 }
 
-/// Share of the sphere's cells that hold at least one of the directions, %.
-pub fn coverage_pct<I: IntoIterator<Item = [f64; 3]>>(directions: I) -> f64 {
+/// Unit vector at the middle of cell `cell` (the inverse of [`sphere_cell`], for drawing the
+/// coverage).
+pub fn cell_centre(cell: usize) -> [f64; 3] {
+    let mut first = 0;
+    for band in 0..BAND_CELLS.len() {
+        let cells = BAND_CELLS[band];
+        if cell < first + cells {
+            let bottom = if band + 1 < BAND_TOP_Z.len() { BAND_TOP_Z[band + 1] } else { -1.0 };
+            let z = 0.5 * (BAND_TOP_Z[band] + bottom);
+            let longitude = (cell - first) as f64 + 0.5;
+            let phi = longitude / cells as f64 * 2.0 * std::f64::consts::PI - std::f64::consts::PI;
+            let r = (1.0 - z * z).sqrt();
+            return [r * phi.cos(), r * phi.sin(), z];
+        }
+        first += cells;
+    }
+    panic!("cell {cell} is not below {SPHERE_CELLS}")
+}
+
+/// Which cells hold at least one of the directions.
+pub fn cells_hit<I: IntoIterator<Item = [f64; 3]>>(directions: I) -> [bool; SPHERE_CELLS] {
     let mut hit = [false; SPHERE_CELLS];
     for d in directions {
         hit[sphere_cell(d)] = true;
     }
+    hit
+}
+
+/// Share of the sphere's cells that hold at least one of the directions, %.
+pub fn coverage_pct<I: IntoIterator<Item = [f64; 3]>>(directions: I) -> f64 {
+    let hit = cells_hit(directions);
     100.0 * hit.iter().filter(|&&h| h).count() as f64 / SPHERE_CELLS as f64
 }
 
@@ -159,6 +184,13 @@ impl MagQuality {
 mod tests {
     use super::*;
     use crate::calibration::test_rng::SplitMix64;
+
+    #[test]
+    fn cell_centres_lie_in_their_cells() {
+        for cell in 0..SPHERE_CELLS {
+            assert_eq!(sphere_cell(cell_centre(cell)), cell);
+        }
+    }
 
     #[test]
     fn cells_are_equal_area() {

@@ -6,10 +6,10 @@
 use wasm_bindgen::prelude::*;
 
 use crate::calibration::accelerometer::{self, AccelCalibration, AccelQuality, AccelSettings};
-use crate::calibration::calibration_set::{AccelSection, CalibrationSet, GyroSection, MagSection, SensorInfo};
+use crate::calibration::calibration_set::{AccelSection, CalibrationSet, GyroSection, MagSection, SensorInfo, DEVICE_COEFFICIENTS};
 use crate::calibration::gyroscope::{self, GyroCalibration, GyroFit, GyroSettings};
 use crate::calibration::magnetometer::{self, MagCalibration, MagModel, MagSettings, TargetRadius};
-use crate::calibration::quality::MagQuality;
+use crate::calibration::quality::{cell_centre, cells_hit, MagQuality, SPHERE_CELLS};
 use crate::calibration::static_windows::{find_static_windows, Position, StaticSettings, WindowReport};
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
@@ -216,9 +216,31 @@ impl CalibrationSetJs {
     pub fn new(device_id: &str, created_utc: &str) -> CalibrationSetJs {
         Self { set: CalibrationSet { device_id: device_id.into(), created_utc: created_utc.into(), ..Default::default() } }
     }
+    /// Read a set (`marg-calibration/1`); the error names what is missing or wrong.
+    #[wasm_bindgen(js_name = fromJson)]
+    pub fn from_json(text: &str) -> Result<CalibrationSetJs, JsError> {
+        CalibrationSet::from_json(text).map(|set| Self { set }).map_err(|e| JsError::new(&e))
+    }
     #[wasm_bindgen(js_name = toJson)]
     pub fn to_json(&self) -> String {
         self.set.to_json().pretty()
+    }
+    #[wasm_bindgen(getter, js_name = deviceId)]
+    pub fn device_id(&self) -> String {
+        self.set.device_id.clone()
+    }
+    /// Which sections the set holds: `[accelerometer, gyroscope, magnetometer]`.
+    pub fn sections(&self) -> Vec<u8> {
+        vec![self.set.accelerometer.is_some() as u8, self.set.gyroscope.is_some() as u8, self.set.magnetometer.is_some() as u8]
+    }
+    /// The module's calibration block with this set's sections put in (wire order of CAL_SET,
+    /// docs/protocol.md): `current` the 33 coefficients in force, `currentFlags` their flags.
+    /// Returns 34 values: the 33 coefficients, then the flags.
+    #[wasm_bindgen(js_name = deviceBlock)]
+    pub fn device_block(&self, current: &[f64], current_flags: u16) -> Result<Vec<f64>, JsError> {
+        let current: [f64; DEVICE_COEFFICIENTS] = coefficients(current, "current")?;
+        let (k, flags) = self.set.device_block(&current, current_flags).map_err(|e| JsError::new(&e))?;
+        Ok(k.iter().copied().chain([f64::from(flags)]).collect())
     }
     /// `range` in g (e.g. 2 for ±2 g), undefined when unknown.
     #[wasm_bindgen(js_name = setAccelerometer)]
@@ -264,4 +286,18 @@ pub fn apply_magnetometer(hard_iron: &[f64], soft_iron: &[f64], mag_raw: &[f64])
     let m: [f64; 9] = coefficients(soft_iron, "softIron")?;
     let c = MagCalibration { hard_iron: coefficients(hard_iron, "hardIron")?, soft_iron: [[m[0], m[1], m[2]], [m[3], m[4], m[5]], [m[6], m[7], m[8]]], ..MagCalibration::identity() };
     Ok(apply_all(mag_raw, |v| c.apply(v)))
+}
+
+/// Which of the 100 equal-area sphere cells (the coverage measure) hold at least one of the
+/// directions (`x, y, z` interleaved, any length): 1 per cell hit.
+#[wasm_bindgen(js_name = sphereCellsHit)]
+pub fn sphere_cells_hit(xyz: &[f64]) -> Result<Vec<u8>, JsError> {
+    let p = points(xyz)?;
+    Ok(cells_hit(p.into_iter().filter(|v| v.iter().all(|c| c.is_finite()) && v != &[0.0; 3])).map(u8::from).to_vec())
+}
+
+/// Unit vectors at the middles of the 100 cells (`x, y, z` interleaved), for drawing them.
+#[wasm_bindgen(js_name = sphereCellCentres)]
+pub fn sphere_cell_centres() -> Vec<f64> {
+    (0..SPHERE_CELLS).flat_map(cell_centre).collect()
 }
