@@ -4,6 +4,7 @@ import './style.css';
 import { FusionClient } from './worker/fusion-client';
 import { LogView } from './logs/log-view';
 import { LiveView } from './device/live-view';
+import { CalibrationWizard } from './calibration/wizard';
 
 const DEMO_URL = new URL('/demo/DEMO0001.BIN', location.href).href;
 const DEMO_CREDIT =
@@ -50,26 +51,39 @@ const live = new LiveView({
   tare: $('live-tare'),
 });
 (window as unknown as { margLive: LiveView }).margLive = live; // for npm run bench:live
+const wizard = new CalibrationWizard(
+  {
+    module: $('cal-module'),
+    start: $('cal-start'),
+    logInput: $('cal-log'),
+    importInput: $('cal-import'),
+    steps: $('cal-steps'),
+    visual: $('cal-visual'),
+    panel: $('cal-panel'),
+    history: $('cal-history'),
+  },
+  () => live.channel(),
+);
 live.onOpenRecording = (file) => {
   showTab('recording');
   openFiles([file]);
 };
 
-function showTab(tab: 'recording' | 'live') {
-  $('recording-view').hidden = tab !== 'recording';
-  $('live-view').hidden = tab !== 'live';
-  $('tab-recording').setAttribute('aria-selected', String(tab === 'recording'));
-  $('tab-live').setAttribute('aria-selected', String(tab === 'live'));
-  if (tab === 'live') {
-    view.hide();
-    live.activate();
-  } else {
-    view.show();
+type Tab = 'recording' | 'live' | 'calibration';
+function showTab(tab: Tab) {
+  for (const t of ['recording', 'live', 'calibration'] as Tab[]) {
+    $(`${t}-view`).hidden = t !== tab;
+    $(`tab-${t}`).setAttribute('aria-selected', String(t === tab));
   }
+  if (tab === 'recording') view.show();
+  else view.hide();
+  if (tab === 'live') live.activate();
+  if (tab === 'calibration') wizard.activate();
   document.body.dataset.tab = tab;
 }
 $('tab-recording').onclick = () => showTab('recording');
 $('tab-live').onclick = () => showTab('live');
+$('tab-calibration').onclick = () => showTab('calibration');
 
 /** Open one file, or several files of one session (e.g. the SD logs of three modules). */
 async function openFiles(files: FileList | File[]) {

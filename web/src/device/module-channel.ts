@@ -26,8 +26,9 @@ export interface ModuleChannel {
   subscribe(listener: ModuleListener): () => void;
 }
 
-/** What answers a request: ACK (or NACK) for commands, CAL_ACK for CAL_SET, CALIBRATION for
- * cal_get, DEVICE_INFO / STATUS for get_info / get_status. */
+/** What answers a request: ACK (or NACK) for commands, CAL_ACK for CAL_SET (it carries no
+ * request number: the first after the request counts), CALIBRATION for cal_get, DEVICE_INFO /
+ * STATUS for get_info / get_status. */
 export type Answer = 'ack' | 'cal_ack' | 'calibration' | 'device_info' | 'status';
 
 export class ModuleRefused extends Error {
@@ -48,10 +49,10 @@ export function ask(channel: ModuleChannel, request: ModuleRequest, answer: Answ
       f();
     };
     const matches = (m: Record<string, unknown>) => {
-      const bySeq = m.req_seq === seq; // ACK, NACK and CAL_ACK name the request they answer
+      const bySeq = m.req_seq === seq; // ACK and NACK name the request they answer
       if (m.type === 'nack' && bySeq) return done(() => reject(new ModuleRefused(String(m.reason)))), true;
       if (m.type !== answer) return false;
-      if ((answer === 'ack' || answer === 'cal_ack') && !bySeq) return false;
+      if (answer === 'ack' && !bySeq) return false;
       done(() => resolve(m));
       return true;
     };

@@ -1,0 +1,199 @@
+// The calibration wizard against the real firmware: QEMU runs the simulated-sensor image behind
+// the bridge of `npm run device`; the test moves the simulated sensor with its test commands
+// (poses, turns) while clicking through the wizard like a user, then checks what the module
+// stores.
+import { execFileSync } from 'node:child_process';
+import { existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { startDeviceBridge } from '../../firmware/qemu/device-bridge.mjs';
+import { openApp, quatFromAxisAngle, receiveFromDevice, sendToDevice, SCREENSHOT_DIR, SIM_OPCODE, SIX_POSES, simErrorModelArgs, simMotionArgs, simPoseArgs, type App, type PositionName, type SimErrorModel } from './harness.mjs';
+import { fusion } from '../web/wasm';
+
+const ELF = 'firmware/build/arm/marg-qemu.elf';
+type Bridge = Awaited<ReturnType<typeof startDeviceBridge>>;
+
+let seq = 100;
+const command = (opcode: number, args: Uint8Array) => fusion.encodeCommand(seq++ & 0xff, opcode, args);
+const motion = (profile: number, rateDps: number) => command(SIM_OPCODE.setMotion, simMotionArgs(profile, rateDps));
+const pose = (q: readonly number[]) => command(SIM_OPCODE.setPose, simPoseArgs(q));
+
+/** Sensor errors the simulated module gets: gains, misalignment, offsets, hard and soft iron
+ * (raw = M · ideal + offset, counts), all well beyond what the nominal scale factors hide. */
+const INJECTED: Required<SimErrorModel> = {
+  accMatrix: [1.03, 0.012, -0.006, 0.004, 0.975, 0.015, -0.009, 0.007, 1.018],
+  accOffset: [410, -260, 180],
+  gyrOffset: [35, -22, 14],
+  magMatrix: [1.09, 0.05, 0.02, 0.05, 0.92, -0.04, 0.02, -0.04, 1.01],
+  magOffset: [520, -310, 190],
+};
+/** The simulated earth field (firmware/src/sim/sim_motion.c), NWU, gauss. */
+const FIELD_NWU_GAUSS = [0.22, 0, -0.4];
+
+type V3 = [number, number, number];
+/** Earth vector e in sensor axes for the sensor-to-earth quaternion q: qᵀ-rotate. */
+function earthToSensor(q: readonly number[], e: readonly number[]): V3 {
+  const [w, x, y, z] = q;
+  const r = [
+    [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+    [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+    [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+  ];
+  return [0, 1, 2].map((i) => r[0][i] * e[0] + r[1][i] * e[1] + r[2][i] * e[2]) as V3;
+}
+const mul = (m: readonly number[], v: readonly number[]): V3 => [0, 1, 2].map((i) => m[i * 3] * v[0] + m[i * 3 + 1] * v[1] + m[i * 3 + 2] * v[2]) as V3;
+const add = (a: readonly number[], b: readonly number[]): V3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+const norm = (v: readonly number[]) => Math.hypot(v[0], v[1], v[2]);
+
+/** Random unit quaternions (deterministic). */
+function orientations(n: number): number[][] {
+  let s = 7;
+  const rnd = () => ((s = (s * 1103515245 + 12345) % 2 ** 31) / 2 ** 31) * 2 - 1;
+  return Array.from({ length: n }, () => {
+    const q = [rnd(), rnd(), rnd(), rnd()];
+    const l = Math.hypot(...q);
+    return q.map((v) => v / l);
+  });
+}
+
+/** Ask the module for its calibration and device info as a second client, and decode them. */
+async function readModule(url: string): Promise<{ calibration: Record<string, unknown>; info: Record<string, unknown> }> {
+  const listening = receiveFromDevice(url, 1500);
+  await new Promise((r) => setTimeout(r, 100));
+  await sendToDevice(url, fusion.encodeCalGet(seq++ & 0xff));
+  await sendToDevice(url, fusion.encodeSimpleCommand(seq++ & 0xff, 'get_info'));
+  const session = new fusion.LiveSession('');
+  const messages = session.push(await listening) as Record<string, unknown>[];
+  session.free();
+  const calibration = messages.filter((m) => m.type === 'calibration').pop();
+  const info = messages.filter((m) => m.type === 'device_info').pop();
+  if (!calibration || !info) throw new Error(`no CALIBRATION / DEVICE_INFO in the answer (${messages.map((m) => m.type).join(', ')})`);
+  return { calibration, info };
+}
+
+describe('calibration wizard with the firmware in QEMU', () => {
+  let app: App;
+  let bridge: Bridge;
+  beforeAll(async () => {
+    if (!existsSync(ELF)) execFileSync('bash', ['firmware/build.sh'], { stdio: 'ignore' });
+    bridge = await startDeviceBridge({ port: 0 });
+    app = await openApp();
+    const { page } = app;
+    await page.click('#tab-live');
+    await page.fill('#virtual-url', bridge.url);
+    await page.click('#connect-virtual');
+    await page.waitForFunction(() => Number(document.body.dataset.liveSamples) > 100, undefined, { timeout: 30_000 });
+  });
+  afterAll(async () => {
+    await app?.close();
+    await bridge?.close();
+  });
+
+  it('calibrates a module with injected sensor errors, stores it on the module, and the module then reads 1 g and a constant |B| in any orientation', async () => {
+    const { page } = app;
+    await sendToDevice(bridge.url, command(SIM_OPCODE.setErrorModel, simErrorModelArgs(INJECTED)));
+    await sendToDevice(bridge.url, pose(SIX_POSES['Z up']));
+    await page.click('#tab-calibration');
+    await page.click('#cal-start');
+    await page.waitForSelector('#cal-panel [data-role=gyro]', { timeout: 15_000 });
+    const offsets = (await page.textContent('#cal-panel [data-role=gyro]'))!;
+    for (const o of INJECTED.gyrOffset) expect(offsets).toContain(o.toFixed(0)); // "35.0", "-22.0", "14.0" (±0.05 counts of noise)
+    await page.click('#cal-panel [data-action=next]');
+
+    // The six faces, each held until the wizard has recorded it.
+    const names = Object.keys(SIX_POSES) as PositionName[];
+    for (const [i, name] of names.entries()) {
+      // Turn through a tilted pose first, as a hand would: the wizard must not record it.
+      await sendToDevice(bridge.url, pose(quatFromAxisAngle([1, 1, 0], 35)));
+      await page.waitForTimeout(600);
+      await sendToDevice(bridge.url, pose(SIX_POSES[name]));
+      await page.waitForSelector(`body[data-cal-positions="${i + 1}"]`, { timeout: 15_000 });
+      if (i === 2) await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-three.png') });
+    }
+    // Held again on a face already recorded: a duplicate, said so.
+    await sendToDevice(bridge.url, pose(SIX_POSES['Z up']));
+    await expect.poll(async () => await page.textContent('#cal-panel [data-role=note]').catch(() => ''), { timeout: 10_000 }).toMatch(/already recorded/);
+    const accel = (await page.textContent('#cal-panel [data-role=accel-result]'))!;
+    expect(Number(/([\d.]+) % after/.exec(accel)?.[1])).toBeLessThan(0.3);
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-done.png') });
+    await page.click('#cal-panel [data-action=next]');
+
+    // Turn the module through all directions until every figure passes.
+    await sendToDevice(bridge.url, motion(3, 45));
+    await page.waitForSelector('body[data-cal-mag-pass=true]', { timeout: 90_000 });
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-3-mag-done.png') });
+    await page.click('#cal-panel [data-action=next]');
+    await page.waitForSelector('body[data-cal-step=review]');
+    expect(await page.textContent('#cal-panel [data-role=verdict]')).toMatch(/^Good calibration/);
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-4-review.png') });
+
+    await sendToDevice(bridge.url, pose(SIX_POSES['X down']));
+    await page.click('#cal-panel [data-action=send]');
+    await page.waitForSelector('body[data-cal-sent]', { timeout: 30_000 });
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-5-sent.png') });
+    expect(await page.getAttribute('body', 'data-cal-sent'), (await page.textContent('#cal-panel'))!).toBe('ok');
+    expect(Math.abs(Number(await page.getAttribute('body', 'data-cal-live-g')) - 1)).toBeLessThan(0.003);
+    expect(await page.textContent('#cal-history')).toMatch(/sent/);
+
+    // What the module stores, read by the test itself, recovers the injected errors: the stored
+    // model applied to what the erroneous sensor reads gives 1 g and a constant |B| everywhere.
+    const { calibration: c, info } = await readModule(bridge.url);
+    expect(c.crc_ok).toBe(true);
+    const X = c.acc_x as number[];
+    const MR = c.mag_mr as number[];
+    const MR0 = c.mag_mr0 as number[];
+    const countsPerG = 1000 / Number(info.acc_mg_per_lsb);
+    const countsPerGauss = 1000 / Number(info.mag_mgauss_per_lsb);
+    const g: number[] = [];
+    const b: number[] = [];
+    for (const q of orientations(500)) {
+      const acc = add(mul(INJECTED.accMatrix, earthToSensor(q, [0, 0, countsPerG])), INJECTED.accOffset);
+      g.push(norm([0, 1, 2].map((j) => acc[0] * X[j] + acc[1] * X[3 + j] + acc[2] * X[6 + j] + X[9 + j])));
+      const mag = add(mul(INJECTED.magMatrix, earthToSensor(q, FIELD_NWU_GAUSS.map((v) => v * countsPerGauss))), INJECTED.magOffset);
+      b.push(norm(mul(MR, [mag[0] - MR0[0], mag[1] - MR0[1], mag[2] - MR0[2]])));
+    }
+    expect(Math.max(...g.map((v) => Math.abs(v - 1)))).toBeLessThan(0.003); // |g| within 0.3 % of 1 g
+    const meanB = b.reduce((s, v) => s + v, 0) / b.length;
+    const spreadB = Math.sqrt(b.reduce((s, v) => s + (v - meanB) ** 2, 0) / b.length) / meanB;
+    expect(spreadB).toBeLessThan(0.015); // |B| spread ≤ 1.5 %
+    expect(app.consoleErrors).toEqual([]);
+  });
+
+  it('gives guidance, not coefficients, for only two accelerometer positions', async () => {
+    const { page } = app;
+    await sendToDevice(bridge.url, pose(SIX_POSES['Z up']));
+    await page.click('#cal-panel [data-action=restart]');
+    await page.waitForSelector('#cal-panel [data-role=gyro]', { timeout: 15_000 });
+    await page.click('#cal-panel [data-action=next]');
+    for (const [i, name] of (['Z up', 'X up'] as PositionName[]).entries()) {
+      await sendToDevice(bridge.url, pose(SIX_POSES[name]));
+      await page.waitForSelector(`body[data-cal-positions="${i + 1}"]`, { timeout: 15_000 });
+    }
+    expect(await page.textContent('#cal-panel .progress-count')).toMatch(/2\/6 positions; still to do: Z down, Y up, Y down, X down/);
+    expect(await page.isDisabled('#cal-panel [data-action=next]')).toBe(true);
+    expect(await page.locator('#cal-panel [data-role=accel-result]').count()).toBe(0);
+  });
+
+  it('measures the gyroscope at rest and guides a magnetometer turned in one plane instead of fitting it', async () => {
+    const { page } = app;
+    await sendToDevice(bridge.url, pose(SIX_POSES['Z up']));
+    expect(await page.textContent('#cal-module')).toMatch(/node \d+, serial [0-9a-f]{24}/);
+    await page.click('#cal-start');
+    await page.waitForSelector('body[data-cal-step=gyro]');
+    await page.waitForSelector('#cal-panel [data-role=gyro]', { timeout: 15_000 });
+    const gyro = (await page.textContent('#cal-panel [data-role=gyro]'))!;
+    expect(gyro).toMatch(/offset, counts/);
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-1-gyro.png') });
+    await page.click('#cal-panel [data-action=next]');
+    await page.waitForSelector('body[data-cal-step=accel]');
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-start.png') });
+    // Skip the six positions here; spin about z only: the points lie in one plane.
+    await page.click('#cal-panel [data-action=skip]');
+    await page.waitForSelector('body[data-cal-step=mag]');
+    await sendToDevice(bridge.url, motion(1, 60));
+    await expect.poll(async () => await page.textContent('#cal-panel [data-role=guidance]').catch(() => ''), { timeout: 20_000 }).toMatch(/turn|axes|plane/i);
+    expect(await page.isDisabled('#cal-panel [data-action=next]')).toBe(true);
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-3-mag-one-plane.png') });
+    expect(app.consoleErrors).toEqual([]);
+  });
+});

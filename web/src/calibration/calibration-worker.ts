@@ -1,0 +1,273 @@
+// Web Worker of the calibration wizard: wasm-fusion's calibration fits (the package built with
+// the feature calibration-api, loaded only here). It keeps the latest fit of each sensor, so the
+// calibration set and the module's block are made from exactly what the user reviewed.
+import init, {
+  AccelCalibrationJs,
+  CalibrationSetJs,
+  GyroCalibrationJs,
+  LiveSession,
+  MagCalibrationJs,
+  calibrateAccelerometer,
+  calibrateGyroscope,
+  calibrateMagnetometer,
+  findStaticWindows,
+  positionNames,
+  sphereCellCentres,
+  sphereCellsHit,
+} from '../wasm-pkg-calibration/wasm_fusion.js';
+import { LiveRow } from '../worker/live-messages';
+import { MagPoints } from './mag-points';
+import { countScales } from './device-block';
+import type { AccelResult, CalibrationReply, CalibrationRequest, CountScales, GyroResult, LogResult, MagResult, PositionBlock, SensorRanges, WindowsResult } from './calibration-messages';
+
+const ready = init();
+let gyroFit: GyroCalibrationJs | undefined;
+let accelFit: AccelCalibrationJs | undefined;
+let magFit: MagCalibrationJs | undefined;
+
+const replace = <T extends { free(): void }>(old: T | undefined, next: T | undefined) => {
+  old?.free();
+  return next;
+};
+
+function gyro(gyr: Float64Array, scales: CountScales): GyroResult {
+  // The dead band is the paper's (and the firmware's) default for the gyroscope.
+  const fit = calibrateGyroscope(gyr, scales.radSPerRaw, true);
+  gyroFit = replace(gyroFit, fit);
+  return { offset: Array.from(fit.offset()), sigma: Array.from(fit.sigma()), driftRadS: fit.driftRadS };
+}
+
+function windows(t: Float64Array, acc: Float64Array, scales: CountScales): WindowsResult {
+  const report = findStaticWindows(t, acc, scales.rawPerG);
+  const w = report.windows();
+  report.free();
+  const out: WindowsResult['windows'] = [];
+  for (let i = 0; i < w.length; i += 4) out.push({ start: w[i], end: w[i + 1], position: w[i + 2], tiltDeg: w[i + 3] });
+  return { windows: out, names: positionNames() };
+}
+
+function mean3(xyz: Float64Array): [number, number, number] {
+  const m: [number, number, number] = [0, 0, 0];
+  const n = xyz.length / 3;
+  for (let i = 0; i < xyz.length; i += 3) for (let k = 0; k < 3; k++) m[k] += xyz[i + k] / n;
+  return m;
+}
+
+function accel(blocks: PositionBlock[], scales: CountScales): AccelResult {
+  const length = blocks.reduce((n, b) => n + b.t.length, 0);
+  const t = new Float64Array(length);
+  const acc = new Float64Array(length * 3);
+  let at = 0;
+  let offset = 0;
+  for (const b of blocks) {
+    // Each block on its own stretch of the time axis, a second apart: the fit finds each
+    // block's window as it found it live, and the jumps between blocks are not static.
+    const shift = offset - b.t[0];
+    for (let i = 0; i < b.t.length; i++) t[at + i] = b.t[i] + shift;
+    acc.set(b.acc, at * 3);
+    at += b.t.length;
+    offset = t[at - 1] + 1;
+  }
+  // No dead band for the accelerometer: it would zero the small components of a tilted module.
+  const fit = calibrateAccelerometer(t, acc, scales.rawPerG, true, false);
+  accelFit = replace(accelFit, fit);
+  const [rms, maxMag, used] = fit.quality();
+  let before = 0;
+  let after = 0;
+  for (const b of blocks) {
+    const m = mean3(b.acc);
+    before = Math.max(before, Math.abs(Math.hypot(...m) / scales.rawPerG - 1));
+    const c = fit.apply(Float64Array.from(m));
+    after = Math.max(after, Math.abs(Math.hypot(c[0], c[1], c[2]) - 1));
+  }
+  return {
+    matrix: Array.from(fit.matrix()),
+    sigmaG: Array.from(fit.sigmaG()),
+    residualRmsMg: rms,
+    maxMagnitudeErrorMg: maxMag,
+    windowsUsed: used,
+    warnings: fit.warnings(),
+    gErrorBeforePct: before * 100,
+    gErrorAfterPct: after * 100,
+  };
+}
+
+function mag(points: Float64Array): MagResult {
+  try {
+    // Target radius 1: the firmware's calibrated field is the unit sphere.
+    const fit = calibrateMagnetometer(points, '', 1);
+    magFit = replace(magFit, fit);
+    const q = fit.quality();
+    const calibrated = Float64Array.from(fit.apply(points));
+    return {
+      fit: {
+        hardIron: Array.from(fit.hardIron()),
+        softIron: Array.from(fit.softIron()),
+        field: fit.field,
+        model: fit.model,
+        fitErrorPct: q[0],
+        spreadBeforePct: q[1],
+        spreadAfterPct: q[2],
+        coveragePct: q[3],
+        hardIronPctOfField: q[4],
+        pointsUsed: q[5],
+        outliersRemoved: q[6],
+        warnings: fit.warnings(),
+        calibrated,
+      },
+      cells: sphereCellsHit(calibrated),
+    };
+  } catch (err) {
+    magFit = replace(magFit, undefined);
+    // Coverage so far, about the points' mean (the centre is not known without a fit).
+    const m = mean3(points);
+    const centred = points.map((v, i) => v - m[i % 3]);
+    return { error: message(err), cells: sphereCellsHit(centred) };
+  }
+}
+
+function block(serial: string, ranges: SensorRanges, current: number[], currentFlags: number) {
+  const set = new CalibrationSetJs(serial, new Date().toISOString().replace(/\.\d+Z$/, 'Z'));
+  try {
+    if (accelFit) set.setAccelerometer(accelFit, 'LSB', ranges.accG);
+    if (gyroFit) set.setGyroscope(gyroFit, 'LSB', ranges.gyrDps);
+    if (magFit) set.setMagnetometer(magFit, 'LSB', ranges.magGauss, 'unit field');
+    return blockOf(set, current, currentFlags);
+  } finally {
+    set.free();
+  }
+}
+
+function blockOf(set: CalibrationSetJs, current: number[], currentFlags: number) {
+  const k = set.deviceBlock(Float64Array.from(current), currentFlags);
+  return { coefficients: Array.from(k.subarray(0, 33)), flags: k[33], json: set.toJson(), sections: Array.from(set.sections(), Boolean), deviceId: set.deviceId };
+}
+
+function importJson(json: string, current: number[], currentFlags: number) {
+  const set = CalibrationSetJs.fromJson(json);
+  try {
+    return blockOf(set, current, currentFlags);
+  } finally {
+    set.free();
+  }
+}
+
+/** Calibrate from a recorded log: its static windows give the accelerometer (and the
+ * gyroscope, from the longest one), all its magnetometer samples the ellipsoid. */
+function fromLog(bytes: ArrayBuffer, wantedNode: number | null): LogResult {
+  const session = new LiveSession('');
+  let serial = '';
+  let scales: CountScales | undefined;
+  const t: number[] = [];
+  const acc: number[] = [];
+  const gyr: number[] = [];
+  const points = new MagPoints();
+  let node = wantedNode;
+  try {
+    const data = new Uint8Array(bytes);
+    for (let at = 0; at < data.length; at += 1 << 16) {
+      for (const m of session.push(data.subarray(at, at + (1 << 16))) as Record<string, unknown>[]) {
+        if (m.type === 'device_info') {
+          serial = String(m.serial);
+          scales = countScales(m);
+        }
+      }
+      const rows = session.takeSamples();
+      const L = session.rowLength;
+      for (let r = 0; r < rows.length; r += L) {
+        node ??= rows[r + LiveRow.node];
+        if (rows[r + LiveRow.node] !== node) continue;
+        t.push(rows[r + LiveRow.tS]);
+        for (let k = 0; k < 3; k++) acc.push(rows[r + LiveRow.rawAcc + k]), gyr.push(rows[r + LiveRow.rawGyr + k]);
+        points.add(rows[r + LiveRow.rawMag], rows[r + LiveRow.rawMag + 1], rows[r + LiveRow.rawMag + 2]);
+      }
+    }
+  } finally {
+    session.free();
+  }
+  if (!scales || t.length === 0) throw new Error('no samples with device info in this file: is it a module log (LOGnnnnn.BIN or a live recording)?');
+  const problems: string[] = [];
+  const tt = Float64Array.from(t);
+  const aa = Float64Array.from(acc);
+  const found = windows(tt, aa, scales).windows;
+  let gyroResult: GyroResult | undefined;
+  let accelResult: AccelResult | undefined;
+  const longest = found.reduce<(typeof found)[number] | undefined>((best, w) => (!best || w.end - w.start > best.end - best.start ? w : best), undefined);
+  try {
+    if (!longest) throw new Error('the module is never still in this log');
+    gyroResult = gyro(Float64Array.from(gyr.slice(longest.start * 3, longest.end * 3)), scales);
+  } catch (err) {
+    gyroFit = replace(gyroFit, undefined);
+    problems.push(`Gyroscope: ${message(err)}`);
+  }
+  try {
+    const blocks = found.filter((w) => w.position >= 0).map((w) => ({ position: w.position, t: tt.slice(w.start, w.end), acc: aa.slice(w.start * 3, w.end * 3) }));
+    accelResult = accel(blocks, scales);
+  } catch (err) {
+    accelFit = replace(accelFit, undefined);
+    problems.push(`Accelerometer: ${message(err)}`);
+  }
+  const magResult = mag(points.points());
+  if (magResult.error) problems.push(`Magnetometer: ${magResult.error}`);
+  return { serial, nodeId: node ?? 0, samples: t.length, scales, gyro: gyroResult, accel: accelResult, mag: magResult, problems };
+}
+
+function message(err: unknown): string {
+  return err instanceof Error ? err.message : String(err);
+}
+
+const post = (msg: CalibrationReply, transfer: Transferable[] = []) => (self as unknown as Worker).postMessage(msg, transfer);
+
+self.onmessage = async (event: MessageEvent<CalibrationRequest>) => {
+  const req = event.data;
+  await ready;
+  try {
+    let value: unknown;
+    switch (req.type) {
+      case 'gyro':
+        value = gyro(req.gyr, req.scales);
+        break;
+      case 'windows':
+        value = windows(req.t, req.acc, req.scales);
+        break;
+      case 'accel':
+        try {
+          value = accel(req.blocks, req.scales);
+        } catch (err) {
+          accelFit = replace(accelFit, undefined);
+          throw err;
+        }
+        break;
+      case 'mag':
+        value = mag(req.mag);
+        break;
+      case 'block':
+        value = block(req.serial, req.ranges, req.current, req.currentFlags);
+        break;
+      case 'import':
+        value = importJson(req.json, req.current, req.currentFlags);
+        break;
+      case 'log':
+        value = fromLog(req.bytes, req.nodeId);
+        break;
+      case 'forget':
+        if (req.sensor === 'gyro') gyroFit = replace(gyroFit, undefined);
+        if (req.sensor === 'accel') accelFit = replace(accelFit, undefined);
+        if (req.sensor === 'mag') magFit = replace(magFit, undefined);
+        value = null;
+        break;
+      case 'cell-centres':
+        value = Float64Array.from(sphereCellCentres());
+        break;
+      case 'reset':
+        gyroFit = replace(gyroFit, undefined);
+        accelFit = replace(accelFit, undefined);
+        magFit = replace(magFit, undefined);
+        value = null;
+        break;
+    }
+    post({ type: 'result', id: req.id, value });
+  } catch (err) {
+    post({ type: 'error', id: req.id, message: message(err) });
+  }
+};

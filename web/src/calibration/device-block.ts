@@ -1,0 +1,53 @@
+// The module's calibration block (CAL_SET / CALIBRATION, docs/protocol.md) as the wizard handles
+// it: 33 coefficients in wire order plus flags. The mapping from a calibration set to the block
+// is wasm-fusion's (CalibrationSetJs.deviceBlock); this file only reads the device's messages.
+import type { CountScales } from './calibration-messages';
+
+export const BLOCK_LENGTH = 33;
+
+/** Where each coefficient group starts in the block, and its length. */
+export const BLOCK_LAYOUT = {
+  accX: [0, 12],
+  accSigmaG: [12, 3],
+  gyrOffset: [15, 3],
+  gyrSigma: [18, 3],
+  magMr: [21, 9],
+  magMr0: [30, 3],
+} as const;
+
+export interface DeviceBlock {
+  coefficients: number[];
+  flags: number;
+  calSeq: number;
+}
+
+/** The block of a CALIBRATION message (fields as in docs/protocol.md). */
+export function blockOfMessage(m: Record<string, unknown>): DeviceBlock {
+  const f = (k: string) => (m[k] as (number | null)[]).map((v) => (v === null ? NaN : v));
+  return {
+    coefficients: [...f('acc_x'), ...f('acc_sigma_g'), ...f('gyr_offset'), ...f('gyr_sigma'), ...f('mag_mr'), ...f('mag_mr0')],
+    flags: Number(m.flags),
+    calSeq: Number(m.cal_seq),
+  };
+}
+
+/** Indices where the block read back differs from the one sent (compared as the f32 the wire
+ * carries, exactly). */
+export function blockDifferences(sent: number[], readBack: number[]): number[] {
+  const out: number[] = [];
+  for (let i = 0; i < BLOCK_LENGTH; i++) if (!Object.is(Math.fround(sent[i]), Math.fround(readBack[i]))) out.push(i);
+  return out;
+}
+
+/** Scale factors of a module's counts from its DEVICE_INFO. */
+export function countScales(info: Record<string, unknown>): CountScales {
+  return { rawPerG: 1000 / Number(info.acc_mg_per_lsb), radSPerRaw: (Number(info.gyr_mdps_per_lsb) / 1000) * (Math.PI / 180) };
+}
+
+/** The firmware's default block, in force when its flash holds none (docs/protocol.md): the
+ * wizard's starting point when the module's block cannot be read. */
+export const IDENTITY_BLOCK: DeviceBlock = {
+  coefficients: [1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0],
+  flags: 2,
+  calSeq: 0,
+};
