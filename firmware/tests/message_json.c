@@ -15,7 +15,8 @@ static const struct {
     {OP_START_STREAM, "start_stream"}, {OP_STOP_STREAM, "stop_stream"},   {OP_SET_RATE, "set_rate"},
     {OP_START_LOG, "start_log"},       {OP_STOP_LOG, "stop_log"},         {OP_SET_NODE_ID, "set_node_id"},
     {OP_SAVE_CALIBRATION, "save_calibration"}, {OP_REBOOT, "reboot"},     {OP_GET_INFO, "get_info"},
-    {OP_GET_STATUS, "get_status"},     {OP_SIM_SET_MOTION, "sim_set_motion"}, {OP_SIM_SET_ERRORS, "sim_set_errors"},
+    {OP_GET_STATUS, "get_status"},     {OP_SIM_SET_MOTION, "sim_set_motion"}, {OP_SIM_SET_POSE, "sim_set_pose"},
+    {OP_SIM_SET_ERROR_MODEL, "sim_set_error_model"},
 };
 
 static cJSON *num(double v) { return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull(); }
@@ -102,7 +103,8 @@ cJSON *message_to_json(const msg_t *m, uint8_t seq) {
         if (c->opcode == OP_SET_RATE) cJSON_AddNumberToObject(o, "rate_hz", c->arg.rate_hz);
         if (c->opcode == OP_SET_NODE_ID) cJSON_AddNumberToObject(o, "node_id", c->arg.node_id);
         if (c->opcode == OP_SIM_SET_MOTION) { const sim_motion_t *v = &c->arg.sim_motion; SIM_MOTION_FIELDS(TO_S, TO_A) }
-        if (c->opcode == OP_SIM_SET_ERRORS) { const sim_errors_t *v = &c->arg.sim_errors; SIM_ERRORS_FIELDS(TO_S, TO_A) }
+        if (c->opcode == OP_SIM_SET_POSE) { const sim_pose_t *v = &c->arg.sim_pose; SIM_POSE_FIELDS(TO_S, TO_A) }
+        if (c->opcode == OP_SIM_SET_ERROR_MODEL) { const sim_error_model_t *v = &c->arg.sim_error_model; SIM_ERROR_MODEL_FIELDS(TO_S, TO_A) }
         break;
     }
     default: break;
@@ -167,7 +169,8 @@ bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
         if (c->opcode == OP_SET_RATE) c->arg.rate_hz = (uint8_t)get(o, "rate_hz");
         if (c->opcode == OP_SET_NODE_ID) c->arg.node_id = (uint8_t)get(o, "node_id");
         if (c->opcode == OP_SIM_SET_MOTION) { sim_motion_t *v = &c->arg.sim_motion; SIM_MOTION_FIELDS(FROM_S, FROM_A) }
-        if (c->opcode == OP_SIM_SET_ERRORS) { sim_errors_t *v = &c->arg.sim_errors; SIM_ERRORS_FIELDS(FROM_S, FROM_A) }
+        if (c->opcode == OP_SIM_SET_POSE) { sim_pose_t *v = &c->arg.sim_pose; SIM_POSE_FIELDS(FROM_S, FROM_A) }
+        if (c->opcode == OP_SIM_SET_ERROR_MODEL) { sim_error_model_t *v = &c->arg.sim_error_model; SIM_ERROR_MODEL_FIELDS(FROM_S, FROM_A) }
         return c->opcode != 0;
     }
     default: return false;

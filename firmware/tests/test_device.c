@@ -123,6 +123,11 @@ static void true_calibration(calibration_t *c) {
     c->crc = calibration_crc(c);
 }
 
+static void identity_error_model(sim_error_model_t *e) {
+    *e = (sim_error_model_t){0};
+    for (int k = 0; k < 3; k++) e->acc_matrix[4 * k] = e->mag_matrix[4 * k] = 1.0f;
+}
+
 static double angle_to_truth_deg(const rig_t *r) {
     sim_reading_t truth;
     sim_motion_at(&r->sim.motion, t_us, &truth);
@@ -221,10 +226,36 @@ static void test_bad_input_is_nacked_or_dropped(void **state) {
     msg_t motion = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_MOTION, .arg.sim_motion = {.profile = 9}}};
     send_msg(&r, &motion);
     expect_nack(NACK_BAD_ARGUMENT);
-    msg_t errs = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_ERRORS}};
-    errs.u.command.arg.sim_errors.acc_gain[0] = NAN;
+    motion.u.command.arg.sim_motion = (sim_motion_t){SIM_TUMBLE, NAN};
+    send_msg(&r, &motion);
+    expect_nack(NACK_BAD_ARGUMENT);
+    msg_t errs = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_ERROR_MODEL}};
+    identity_error_model(&errs.u.command.arg.sim_error_model);
+    errs.u.command.arg.sim_error_model.acc_matrix[4] = NAN;
     send_msg(&r, &errs);
     expect_nack(NACK_BAD_ARGUMENT);
+    identity_error_model(&errs.u.command.arg.sim_error_model);
+    errs.u.command.arg.sim_error_model.mag_offset[2] = INFINITY;
+    send_msg(&r, &errs);
+    expect_nack(NACK_BAD_ARGUMENT);
+    identity_error_model(&errs.u.command.arg.sim_error_model);
+    errs.u.command.arg.sim_error_model.mag_matrix[8] = 0.0f; /* singular: no calibration undoes it */
+    send_msg(&r, &errs);
+    expect_nack(NACK_BAD_ARGUMENT);
+    msg_t pose = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_POSE, .arg.sim_pose = {{1.02f, 0, 0, 0}}}};
+    send_msg(&r, &pose); /* |q| 2 % off */
+    expect_nack(NACK_BAD_ARGUMENT);
+    pose.u.command.arg.sim_pose = (sim_pose_t){{0.70f, 0, NAN, 0.70f}};
+    send_msg(&r, &pose);
+    expect_nack(NACK_BAD_ARGUMENT);
+    pose.u.command.arg.sim_pose = (sim_pose_t){{0, 0, 0, 1.005f}}; /* within 1 %: normalised */
+    send_msg(&r, &pose);
+    expect_ack(OP_SIM_SET_POSE);
+    assert_float_equal(r.sim.motion.pose_wxyz[3], 1.0f, 1e-6f);
+    /* 0x81 (the retired per-axis sim_set_errors) is no command any more. */
+    n = frame_encode(PROTOCOL_VERSION, MSG_COMMAND, 81, (const uint8_t[]){0x81}, 1, buf, sizeof buf);
+    device_rx(&r.dev, buf, n, t_us);
+    expect_nack(NACK_UNKNOWN_COMMAND);
     /* Still answering, and the drops are counted in STATUS. */
     command(&r, OP_GET_STATUS, 0);
     const msg_t *st = last(MSG_STATUS);
@@ -236,6 +267,12 @@ static void test_bad_input_is_nacked_or_dropped(void **state) {
     r.dev.sim = NULL;
     msg_t still = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_MOTION}};
     send_msg(&r, &still);
+    expect_nack(NACK_NOT_SUPPORTED);
+    pose.u.command.arg.sim_pose = (sim_pose_t){{1, 0, 0, 0}};
+    send_msg(&r, &pose);
+    expect_nack(NACK_NOT_SUPPORTED);
+    identity_error_model(&errs.u.command.arg.sim_error_model);
+    send_msg(&r, &errs);
     expect_nack(NACK_NOT_SUPPORTED);
     /* No SD slot: start_log is refused. */
     command(&r, OP_START_LOG, 0);
@@ -289,12 +326,12 @@ static void test_orientation_and_injected_errors(void **state) {
     assert_true(good < 1.5);
     assert_false(r.dev.gyr_offset_stored); /* still at start-up: offset measured */
     /* An accelerometer offset of ~0.2 g on x: the estimate tilts away ... */
-    msg_t errs = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_ERRORS}};
-    sim_errors_t *e = &errs.u.command.arg.sim_errors;
+    msg_t errs = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_ERROR_MODEL}};
+    sim_error_model_t *e = &errs.u.command.arg.sim_error_model;
+    identity_error_model(e);
     e->acc_offset[0] = 3300;
-    for (int k = 0; k < 3; k++) e->acc_gain[k] = e->mag_gain[k] = 1.0f;
     send_msg(&r, &errs);
-    expect_ack(OP_SIM_SET_ERRORS);
+    expect_ack(OP_SIM_SET_ERROR_MODEL);
     run_for(&r, 5000000);
     double bad = angle_to_truth_deg(&r);
     assert_true(bad > 5.0);
@@ -318,7 +355,7 @@ static void test_moving_at_start_up_keeps_the_stored_offset(void **state) {
     (void)state;
     static rig_t r;
     memset(&r, 0, sizeof r);
-    r.sim.motion = (sim_motion_config_t){SIM_ROCK_X, 60.0f, 0};
+    r.sim.motion = (sim_motion_config_t){.profile = SIM_ROCK_X, .rate_dps = 60.0f};
     rig_boot(&r, false, NULL);
     command(&r, OP_START_STREAM, 0);
     run_for(&r, 2000000);

@@ -134,6 +134,12 @@ fn cases() -> BTreeMap<String, Value> {
     cal.acc_x[11] += 0.001; // coefficients changed, CRC not updated
     c.insert("cal_set_bad_coefficient_crc".into(), case("a CAL_SET whose coefficient CRC does not match (a valid frame: the device NACKs it)", frame(&Message::CalSet(cal), 9), true));
 
+    use wasm_fusion::protocol::messages::{sim_motion, Command};
+    let tumble = Message::Command(Command::SimSetMotion { profile: sim_motion::TUMBLE, rate_dps: 120.0 });
+    c.insert("msg_command_sim_set_motion_tumble".into(), case("one valid command_sim_set_motion frame, profile 3 (tumble)", frame(&tumble, 11), true));
+    let not_unit = Message::Command(Command::SimSetPose { quat_wxyz: [1.02, 0.0, 0.0, f32::NAN] });
+    c.insert("sim_set_pose_not_unit".into(), case("a sim_set_pose whose quaternion is not finite and not unit (a valid frame: the device NACKs it bad_argument)", frame(&not_unit, 12), true));
+
     // An SD log file: the header frames, then samples, exactly as the firmware writes them.
     let info = msgs.iter().find(|m| matches!(m, Message::DeviceInfo(_))).unwrap();
     let start = msgs.iter().find(|m| matches!(m, Message::LogStart(_))).unwrap();

@@ -95,12 +95,6 @@ void device_init(device_t *d, const device_io_t *io, spi_dev_t imu_g, spi_dev_t 
     d->next_status_us = now_us + DEVICE_STATUS_PERIOD_US;
 }
 
-static bool finite_all(const float *v, int n) {
-    for (int i = 0; i < n; i++)
-        if (!isfinite(v[i])) return false;
-    return true;
-}
-
 static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uint64_t now_us) {
     const uint8_t op = c->opcode;
     if (op >= 0x80 && !d->sim) {
@@ -157,28 +151,33 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
         return;
     }
     case OP_GET_STATUS: send_status(d, now_us); return;
+#if FW_SIMULATED
+    /* Test-only commands: compiled into the simulated-sensor builds only. */
     case OP_SIM_SET_MOTION:
-        if (c->arg.sim_motion.profile > SIM_ROCK_X || !isfinite(c->arg.sim_motion.rate_dps) ||
+        if (c->arg.sim_motion.profile > SIM_TUMBLE || !isfinite(c->arg.sim_motion.rate_dps) ||
             fabsf(c->arg.sim_motion.rate_dps) > 2000.0f) {
             nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);
             return;
         }
         d->sim->motion.profile = c->arg.sim_motion.profile;
         d->sim->motion.rate_dps = c->arg.sim_motion.rate_dps;
-        d->sim->motion.t0_us = now_us;
+        d->sim->motion.t0_us = now_us; /* from the pose in force */
         break;
-    case OP_SIM_SET_ERRORS: {
-        const sim_errors_t *e = &c->arg.sim_errors;
-        bool ok = finite_all(e->acc_gain, 3) && finite_all(e->mag_gain, 3);
-        for (int k = 0; k < 3 && ok; k++)
-            ok = e->acc_gain[k] > 0.5f && e->acc_gain[k] < 2.0f && e->mag_gain[k] > 0.5f && e->mag_gain[k] < 2.0f;
-        if (!ok) {
+    case OP_SIM_SET_POSE:
+        if (!sim_pose_ok(c->arg.sim_pose.quat_wxyz)) {
             nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);
             return;
         }
-        d->sim->errors = *e;
+        sim_motion_set_pose(&d->sim->motion, c->arg.sim_pose.quat_wxyz, now_us);
         break;
-    }
+    case OP_SIM_SET_ERROR_MODEL:
+        if (!lsm9ds0_sim_error_model_ok(&c->arg.sim_error_model)) {
+            nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);
+            return;
+        }
+        d->sim->errors = c->arg.sim_error_model;
+        break;
+#endif
     default: nack(d, seq, MSG_COMMAND, op, NACK_UNKNOWN_COMMAND); return;
     }
     ack(d, seq, MSG_COMMAND, op);

@@ -24,12 +24,14 @@ DEFINE_CODEC(nack, msg_nack_t, NACK_FIELDS)
 DEFINE_CODEC(calibration, calibration_t, CALIBRATION_FIELDS)
 DEFINE_CODEC(cal_ack, msg_cal_ack_t, CAL_ACK_FIELDS)
 DEFINE_CODEC(sim_motion, sim_motion_t, SIM_MOTION_FIELDS)
-DEFINE_CODEC(sim_errors, sim_errors_t, SIM_ERRORS_FIELDS)
+DEFINE_CODEC(sim_pose, sim_pose_t, SIM_POSE_FIELDS)
+DEFINE_CODEC(sim_error_model, sim_error_model_t, SIM_ERROR_MODEL_FIELDS)
 
 _Static_assert(sample_LEN == 47, "SAMPLE layout");
 _Static_assert(status_LEN == 26, "STATUS layout");
 _Static_assert(device_info_LEN == 35, "DEVICE_INFO layout");
 _Static_assert(calibration_LEN == CALIBRATION_LEN, "CALIBRATION layout");
+_Static_assert(sim_error_model_LEN == 108, "sim_set_error_model layout");
 
 int msg_payload_len(uint8_t type) {
     switch (type) {
@@ -60,7 +62,8 @@ int msg_command_args_len(uint8_t opcode) {
     case OP_SET_RATE:
     case OP_SET_NODE_ID: return 1;
     case OP_SIM_SET_MOTION: return sim_motion_LEN;
-    case OP_SIM_SET_ERRORS: return sim_errors_LEN;
+    case OP_SIM_SET_POSE: return sim_pose_LEN;
+    case OP_SIM_SET_ERROR_MODEL: return sim_error_model_LEN;
     default: return -1;
     }
 }
@@ -85,7 +88,8 @@ size_t msg_pack(const msg_t *m, uint8_t *payload) {
         case OP_SET_RATE: le_put_u8(&p, c->arg.rate_hz); break;
         case OP_SET_NODE_ID: le_put_u8(&p, c->arg.node_id); break;
         case OP_SIM_SET_MOTION: p = put_sim_motion(p, &c->arg.sim_motion); break;
-        case OP_SIM_SET_ERRORS: p = put_sim_errors(p, &c->arg.sim_errors); break;
+        case OP_SIM_SET_POSE: p = put_sim_pose(p, &c->arg.sim_pose); break;
+        case OP_SIM_SET_ERROR_MODEL: p = put_sim_error_model(p, &c->arg.sim_error_model); break;
         default: break;
         }
         break;
@@ -123,7 +127,8 @@ msg_status_code_t msg_unpack(uint8_t type, const uint8_t *payload, size_t len, m
         case OP_SET_RATE: c->arg.rate_hz = le_get_u8(&p); break;
         case OP_SET_NODE_ID: c->arg.node_id = le_get_u8(&p); break;
         case OP_SIM_SET_MOTION: get_sim_motion(p, &c->arg.sim_motion); break;
-        case OP_SIM_SET_ERRORS: get_sim_errors(p, &c->arg.sim_errors); break;
+        case OP_SIM_SET_POSE: get_sim_pose(p, &c->arg.sim_pose); break;
+        case OP_SIM_SET_ERROR_MODEL: get_sim_error_model(p, &c->arg.sim_error_model); break;
         default: break;
         }
         break;

@@ -38,7 +38,9 @@ enum opcode {
     OP_GET_INFO = 0x09,
     OP_GET_STATUS = 0x0A,
     OP_SIM_SET_MOTION = 0x80, /* test-only: simulated-sensor build */
-    OP_SIM_SET_ERRORS = 0x81,
+    /* 0x81 retired (sim_set_errors, per-axis gain + offset): superseded by 0x83, now unknown. */
+    OP_SIM_SET_POSE = 0x82,
+    OP_SIM_SET_ERROR_MODEL = 0x83,
 };
 
 enum nack_reason {
@@ -74,7 +76,7 @@ enum status_flag {
 
 enum sd_state { SD_ABSENT = 0, SD_IDLE = 1, SD_LOGGING = 2, SD_ERROR = 3, SD_FULL = 4 };
 
-enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2 };
+enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2, SIM_TUMBLE = 3 };
 
 /* calibration_t.flags: the paper's dead bands (components below 3σ set to 0). */
 #define CAL_ACC_DEADBAND 0x0001u
@@ -106,8 +108,10 @@ enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2 };
     A(f32, gyr_sigma, 3) A(f32, mag_mr, 9) A(f32, mag_mr0, 3) S(u32, crc)
 #define CAL_ACK_FIELDS(S, A) S(u32, cal_seq) S(u32, crc)
 #define SIM_MOTION_FIELDS(S, A) S(u8, profile) S(f32, rate_dps)
-#define SIM_ERRORS_FIELDS(S, A) \
-    A(i16, acc_offset, 3) A(f32, acc_gain, 3) A(i16, gyr_offset, 3) A(i16, mag_offset, 3) A(f32, mag_gain, 3)
+#define SIM_POSE_FIELDS(S, A) A(f32, quat_wxyz, 4)
+/* raw = matrix · ideal counts + offset (counts); matrices row-major. */
+#define SIM_ERROR_MODEL_FIELDS(S, A) \
+    A(f32, acc_matrix, 9) A(f32, acc_offset, 3) A(f32, gyr_offset, 3) A(f32, mag_matrix, 9) A(f32, mag_offset, 3)
 
 typedef uint8_t u8;
 typedef uint16_t u16;
@@ -127,7 +131,8 @@ typedef struct { NACK_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_nack_t;
 typedef struct { CALIBRATION_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } calibration_t;
 typedef struct { CAL_ACK_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_cal_ack_t;
 typedef struct { SIM_MOTION_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_motion_t;
-typedef struct { SIM_ERRORS_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_errors_t;
+typedef struct { SIM_POSE_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_pose_t;
+typedef struct { SIM_ERROR_MODEL_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_error_model_t;
 
 typedef struct {
     uint8_t opcode;
@@ -135,7 +140,8 @@ typedef struct {
         uint8_t rate_hz;
         uint8_t node_id;
         sim_motion_t sim_motion;
-        sim_errors_t sim_errors;
+        sim_pose_t sim_pose;
+        sim_error_model_t sim_error_model;
     } arg;
 } msg_command_t;
 

@@ -7,7 +7,25 @@
 
 void lsm9ds0_sim_clear_errors(lsm9ds0_sim_t *s) {
     memset(&s->errors, 0, sizeof s->errors);
-    for (int k = 0; k < 3; k++) s->errors.acc_gain[k] = s->errors.mag_gain[k] = 1.0f;
+    for (int k = 0; k < 3; k++) s->errors.acc_matrix[4 * k] = s->errors.mag_matrix[4 * k] = 1.0f;
+}
+
+static bool matrix_ok(const float m[9]) {
+    for (int i = 0; i < 9; i++)
+        if (!isfinite(m[i]) || fabsf(m[i]) > 4.0f) return false;
+    const float det = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
+    return det >= 0.1f;
+}
+
+static bool offsets_ok(const float o[3]) {
+    for (int i = 0; i < 3; i++)
+        if (!isfinite(o[i]) || fabsf(o[i]) > 32768.0f) return false;
+    return true;
+}
+
+bool lsm9ds0_sim_error_model_ok(const sim_error_model_t *e) {
+    return matrix_ok(e->acc_matrix) && matrix_ok(e->mag_matrix) && offsets_ok(e->acc_offset) && offsets_ok(e->gyr_offset) &&
+           offsets_ok(e->mag_offset);
 }
 
 void lsm9ds0_sim_init(lsm9ds0_sim_t *s, uint64_t (*now_us)(void)) {
@@ -20,13 +38,24 @@ void lsm9ds0_sim_init(lsm9ds0_sim_t *s, uint64_t (*now_us)(void)) {
     lsm9ds0_sim_clear_errors(s);
 }
 
-/* Uniform noise in [−amp, amp] counts (xorshift32: deterministic runs). */
-static float noise(lsm9ds0_sim_t *s, float amp) {
-    if (!s->noise_on) return 0.0f;
+/* Uniform in [−1, 1] (xorshift32: deterministic runs). */
+static float uniform(lsm9ds0_sim_t *s) {
     uint32_t x = s->noise_state;
     x ^= x << 13, x ^= x >> 17, x ^= x << 5;
     s->noise_state = x;
-    return ((float)(x >> 8) / 8388608.0f - 1.0f) * amp;
+    return (float)(x >> 8) / 8388608.0f - 1.0f;
+}
+
+/* Near-Gaussian noise of standard deviation sigma: the sum of four uniforms (variance 4/3),
+ * bounded at ±3.5σ. */
+static float noise(lsm9ds0_sim_t *s, float sigma) {
+    if (!s->noise_on) return 0.0f;
+    return (uniform(s) + uniform(s) + uniform(s) + uniform(s)) * 0.8660254f * sigma;
+}
+
+/* out = m · v + offset (m row-major). */
+static void affine(const float m[9], const float v[3], const float offset[3], float out[3]) {
+    for (int i = 0; i < 3; i++) out[i] = m[3 * i] * v[0] + m[3 * i + 1] * v[1] + m[3 * i + 2] * v[2] + offset[i];
 }
 
 static void put(uint8_t *regs, uint8_t reg, float counts) {
@@ -42,11 +71,15 @@ static void put(uint8_t *regs, uint8_t reg, float counts) {
 static void refresh(lsm9ds0_sim_t *s) {
     sim_reading_t r;
     sim_motion_at(&s->motion, s->now_us(), &r);
-    const sim_errors_t *e = &s->errors;
+    const sim_error_model_t *e = &s->errors;
+    float ideal_acc[3], ideal_mag[3], acc[3], mag[3];
+    for (int k = 0; k < 3; k++) ideal_acc[k] = r.acc_g[k] * 1000.0f / 0.061f, ideal_mag[k] = r.mag_gauss[k] * 1000.0f / 0.08f;
+    affine(e->acc_matrix, ideal_acc, e->acc_offset, acc);
+    affine(e->mag_matrix, ideal_mag, e->mag_offset, mag);
     for (int k = 0; k < 3; k++) {
-        put(s->g_regs, (uint8_t)(LSM9DS0_OUT_X_L_G + 2 * k), r.gyr_dps[k] * 1000.0f / 8.75f + e->gyr_offset[k] + noise(s, 3));
-        put(s->xm_regs, (uint8_t)(LSM9DS0_OUT_X_L_A + 2 * k), e->acc_gain[k] * r.acc_g[k] * 1000.0f / 0.061f + e->acc_offset[k] + noise(s, 8));
-        put(s->xm_regs, (uint8_t)(LSM9DS0_OUT_X_L_M + 2 * k), e->mag_gain[k] * r.mag_gauss[k] * 1000.0f / 0.08f + e->mag_offset[k] + noise(s, 20));
+        put(s->g_regs, (uint8_t)(LSM9DS0_OUT_X_L_G + 2 * k), r.gyr_dps[k] * 1000.0f / 8.75f + e->gyr_offset[k] + noise(s, SIM_GYR_NOISE_COUNTS));
+        put(s->xm_regs, (uint8_t)(LSM9DS0_OUT_X_L_A + 2 * k), acc[k] + noise(s, SIM_ACC_NOISE_COUNTS));
+        put(s->xm_regs, (uint8_t)(LSM9DS0_OUT_X_L_M + 2 * k), mag[k] + noise(s, SIM_MAG_NOISE_COUNTS));
     }
     put(s->xm_regs, LSM9DS0_OUT_TEMP_L_XM, 8.0f); /* 26 °C */
 }

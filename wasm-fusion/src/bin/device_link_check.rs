@@ -8,7 +8,9 @@
 //! NACKs for bad commands and silence for garbage, the calibration round trip (CAL_SET →
 //! CAL_ACK → CAL_GET bit-exact), and that injected sensor errors (test-only command) move the
 //! on-board orientation away from the known truth while the calibration that undoes them
-//! brings it back.
+//! brings it back; the six accelerometer positions held by `sim_set_pose` read ±1 g on their
+//! axis, the error model shows in the raw counts as M · ideal + offset, and the tumble turns at
+//! its rate.
 
 #[cfg(unix)]
 fn main() {
@@ -29,7 +31,7 @@ mod link {
     use std::time::{Duration, Instant};
 
     use wasm_fusion::orientation::{angle_between, orientation_from_wxyz, EulerZyx};
-    use wasm_fusion::protocol::messages::{msg_type, nack_reason, Calibration, Command, Message, SimErrors, CAL_FORMAT};
+    use wasm_fusion::protocol::messages::{msg_type, nack_reason, sim_motion, Calibration, Command, Message, SimErrorModel, CAL_FORMAT};
     use wasm_fusion::protocol::{encode, Decoded, Decoder};
 
     struct Link {
@@ -153,6 +155,85 @@ mod link {
         angle_between(&q, &truth).to_degrees()
     }
 
+    /// Mean raw accelerometer and magnetometer counts of the next `n` samples after a change.
+    fn mean_counts(link: &mut Link, n: usize) -> ([f64; 3], [f64; 3]) {
+        link.flush();
+        let s = link.samples(n);
+        let mut acc = [0.0; 3];
+        let mut mag = [0.0; 3];
+        for (_, x) in &s {
+            for k in 0..3 {
+                acc[k] += x.acc[k] as f64 / n as f64;
+                mag[k] += x.mag[k] as f64 / n as f64;
+            }
+        }
+        (acc, mag)
+    }
+
+    /// The six positions of the paper (sim_set_pose), the full error model and the tumble.
+    fn poses_and_error_model(link: &mut Link) {
+        const ONE_G: f64 = 1000.0 / 0.061; // counts
+        let s = link.command(Command::SimSetErrorModel(SimErrorModel::ideal()));
+        link.expect_ack(s, "sim_set_error_model: the ideal sensor again");
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        // name, quaternion (sensor-to-NWU), axis reading +1 g or −1 g
+        let poses = [
+            ("Z up", [1.0, 0.0, 0.0, 0.0], 2, 1.0),
+            ("Z down", [0.0, 1.0, 0.0, 0.0], 2, -1.0),
+            ("Y up", [h, h, 0.0, 0.0], 1, 1.0),
+            ("Y down", [h, -h, 0.0, 0.0], 1, -1.0),
+            ("X up", [h, 0.0, -h, 0.0], 0, 1.0),
+            ("X down", [h, 0.0, h, 0.0], 0, -1.0),
+        ];
+        for (name, q, axis, sign) in poses {
+            let s = link.command(Command::SimSetPose { quat_wxyz: q });
+            link.expect_ack(s, &format!("sim_set_pose {name}"));
+            let (acc, _) = mean_counts(link, 20);
+            let ok = (0..3).all(|k| {
+                let want = if k == axis { sign * ONE_G } else { 0.0 };
+                (acc[k] - want).abs() < 0.01 * ONE_G
+            });
+            check(ok, &format!("{name}: raw accelerometer mean [{:.0}, {:.0}, {:.0}] counts is {sign:+} g on axis {axis}", acc[0], acc[1], acc[2]));
+        }
+        let s = link.command(Command::SimSetPose { quat_wxyz: [0.5, 0.5, 0.5, 0.6] });
+        link.expect_nack(s, nack_reason::BAD_ARGUMENT, "sim_set_pose with |q| = 1.05");
+
+        // Z up with an error model: raw = M · ideal + offset.
+        let s = link.command(Command::SimSetPose { quat_wxyz: [1.0, 0.0, 0.0, 0.0] });
+        link.expect_ack(s, "sim_set_pose Z up");
+        let (_, ideal_mag) = mean_counts(link, 50);
+        let model = SimErrorModel {
+            acc_matrix: [1.03, 0.01, -0.02, 0.015, 0.97, 0.01, 0.02, -0.01, 1.02],
+            acc_offset: [300.0, -200.0, 150.0],
+            gyr_offset: [40.0, -25.0, 10.0],
+            mag_matrix: [1.1, 0.05, 0.0, 0.05, 0.92, 0.02, 0.0, 0.02, 1.05],
+            mag_offset: [400.0, -300.0, 250.0],
+        };
+        let s = link.command(Command::SimSetErrorModel(model));
+        link.expect_ack(s, "sim_set_error_model (acc gain/cross-axis, soft and hard iron, gyro offset)");
+        let (acc, mag) = mean_counts(link, 50);
+        let mut worst = 0.0f64;
+        for i in 0..3 {
+            let acc_want = model.acc_matrix[3 * i + 2] as f64 * ONE_G + model.acc_offset[i] as f64;
+            let mag_want = (0..3).map(|j| model.mag_matrix[3 * i + j] as f64 * ideal_mag[j]).sum::<f64>() + model.mag_offset[i] as f64;
+            worst = worst.max((acc[i] - acc_want).abs()).max((mag[i] - mag_want).abs());
+        }
+        check(worst < 40.0, &format!("raw counts follow M · ideal + offset (largest deviation {worst:.1} counts)"));
+
+        // Tumble: the gyroscope reads the body rate, ≈ the spin rate.
+        let s = link.command(Command::SimSetErrorModel(SimErrorModel::ideal()));
+        link.expect_ack(s, "sim_set_error_model: ideal");
+        let s = link.command(Command::SimSetMotion { profile: sim_motion::TUMBLE, rate_dps: 120.0 });
+        link.expect_ack(s, "sim_set_motion tumble 120 °/s");
+        link.flush();
+        let s = link.samples(100);
+        let dps = |x: &[i16; 3]| (x.iter().map(|&v| (v as f64 * 8.75e-3).powi(2)).sum::<f64>()).sqrt();
+        let mean_rate = s.iter().map(|(_, x)| dps(&x.gyr)).sum::<f64>() / s.len() as f64;
+        check((mean_rate - 120.0).abs() < 2.0, &format!("tumble: |gyroscope| {mean_rate:.1} °/s"));
+        let s = link.command(Command::SimSetMotion { profile: sim_motion::STILL, rate_dps: 0.0 });
+        link.expect_ack(s, "sim_set_motion still");
+    }
+
     pub fn main() {
         let path = std::env::args().nth(1).unwrap_or_else(|| fail("usage: device_link_check <unix-socket>"));
         let sock = UnixStream::connect(&path).unwrap_or_else(|e| fail(&format!("connect {path}: {e}")));
@@ -248,9 +329,9 @@ mod link {
         link.samples(300);
         let good = still_error_deg(&mut link);
         check(good < 2.0, &format!("calibrated, still: on-board orientation {good:.2}° from the truth"));
-        let errors = SimErrors { acc_offset: [3300, 0, 0], acc_gain: [1.0; 3], gyr_offset: [0; 3], mag_offset: [0; 3], mag_gain: [1.0; 3] };
-        let s = link.command(Command::SimSetErrors(errors));
-        link.expect_ack(s, "sim_set_errors (accelerometer x offset ≈ 0.2 g)");
+        let errors = SimErrorModel { acc_offset: [3300.0, 0.0, 0.0], ..SimErrorModel::ideal() };
+        let s = link.command(Command::SimSetErrorModel(errors));
+        link.expect_ack(s, "sim_set_error_model (accelerometer x offset ≈ 0.2 g)");
         link.flush();
         let before = link.samples(50);
         let mean_x = before.iter().map(|(_, s)| s.acc[0] as f64).sum::<f64>() / 50.0;
@@ -263,6 +344,8 @@ mod link {
         link.samples(700);
         let fixed = still_error_deg(&mut link);
         check(fixed < 2.0, &format!("calibration compensating the error: {fixed:.2}° from the truth"));
+
+        poses_and_error_model(&mut link);
 
         let s = link.command(Command::StopStream);
         link.expect_ack(s, "stop_stream");

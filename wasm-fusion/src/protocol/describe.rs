@@ -70,7 +70,8 @@ fn command_name(c: &Command) -> &'static str {
         Command::GetInfo => "get_info",
         Command::GetStatus => "get_status",
         Command::SimSetMotion { .. } => "sim_set_motion",
-        Command::SimSetErrors(_) => "sim_set_errors",
+        Command::SimSetPose { .. } => "sim_set_pose",
+        Command::SimSetErrorModel(_) => "sim_set_error_model",
     }
 }
 
@@ -131,12 +132,13 @@ pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
                     o.num("profile", f64::from(*profile));
                     o.f32("rate_dps", *rate_dps);
                 }
-                Command::SimSetErrors(e) => {
-                    ints(o, "acc_offset", &e.acc_offset);
-                    o.f32s("acc_gain", &e.acc_gain);
-                    ints(o, "gyr_offset", &e.gyr_offset);
-                    ints(o, "mag_offset", &e.mag_offset);
-                    o.f32s("mag_gain", &e.mag_gain);
+                Command::SimSetPose { quat_wxyz } => o.f32s("quat_wxyz", quat_wxyz),
+                Command::SimSetErrorModel(e) => {
+                    o.f32s("acc_matrix", &e.acc_matrix);
+                    o.f32s("acc_offset", &e.acc_offset);
+                    o.f32s("gyr_offset", &e.gyr_offset);
+                    o.f32s("mag_matrix", &e.mag_matrix);
+                    o.f32s("mag_offset", &e.mag_offset);
                 }
                 _ => {}
             }

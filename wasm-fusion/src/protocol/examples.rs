@@ -76,12 +76,14 @@ pub fn all_messages() -> Vec<Message> {
         Message::Command(Command::GetInfo),
         Message::Command(Command::GetStatus),
         Message::Command(Command::SimSetMotion { profile: sim_motion::SPIN_Z, rate_dps: 45.0 }),
-        Message::Command(Command::SimSetErrors(SimErrors {
-            acc_offset: [200, -150, 80],
-            acc_gain: [1.02, 0.98, 1.01],
-            gyr_offset: [25, -12, 7],
-            mag_offset: [300, -200, 150],
-            mag_gain: [1.1, 0.9, 1.05],
+        // "X up" (−90° about y): the accelerometer reads +1 g on x.
+        Message::Command(Command::SimSetPose { quat_wxyz: [std::f32::consts::FRAC_1_SQRT_2, 0.0, -std::f32::consts::FRAC_1_SQRT_2, 0.0] }),
+        Message::Command(Command::SimSetErrorModel(SimErrorModel {
+            acc_matrix: [1.02, 0.004, -0.003, 0.002, 0.98, 0.005, -0.006, 0.001, 1.01],
+            acc_offset: [200.0, -150.0, 80.5],
+            gyr_offset: [25.0, -12.0, 7.25],
+            mag_matrix: [1.1, 0.05, -0.02, 0.05, 0.9, 0.03, -0.02, 0.03, 1.05],
+            mag_offset: [300.0, -200.0, 150.0],
         })),
         Message::Ack(Ack { req_seq: 9, req_type: msg_type::COMMAND, opcode: opcode::SET_RATE }),
         Message::Nack(Nack { req_seq: 10, req_type: msg_type::COMMAND, opcode: opcode::SET_RATE, reason: nack_reason::BAD_ARGUMENT }),

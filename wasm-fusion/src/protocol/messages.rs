@@ -33,7 +33,9 @@ pub mod opcode {
     pub const GET_INFO: u8 = 0x09;
     pub const GET_STATUS: u8 = 0x0A;
     pub const SIM_SET_MOTION: u8 = 0x80;
-    pub const SIM_SET_ERRORS: u8 = 0x81;
+    // 0x81 retired (sim_set_errors, per-axis gain + offset): superseded by SIM_SET_ERROR_MODEL.
+    pub const SIM_SET_POSE: u8 = 0x82;
+    pub const SIM_SET_ERROR_MODEL: u8 = 0x83;
 }
 
 /// Reasons carried by a NACK.
@@ -222,23 +224,39 @@ impl Calibration {
 /// Size of the calibration block on the wire (and in flash).
 pub const CALIBRATION_LEN: usize = 144;
 
-/// Errors injected into the simulated sensor (test-only command).
+/// Errors injected into the simulated sensor (test-only command): raw = M · ideal + offset,
+/// in counts, M row-major. The identity model is the ideal sensor.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SimErrors {
-    pub acc_offset: [i16; 3],
-    pub acc_gain: [f32; 3],
-    pub gyr_offset: [i16; 3],
-    pub mag_offset: [i16; 3],
-    pub mag_gain: [f32; 3],
+pub struct SimErrorModel {
+    /// Accelerometer gains, misalignment and cross-axis terms.
+    pub acc_matrix: [f32; 9],
+    pub acc_offset: [f32; 3],
+    pub gyr_offset: [f32; 3],
+    /// Magnetometer soft iron.
+    pub mag_matrix: [f32; 9],
+    /// Magnetometer hard iron.
+    pub mag_offset: [f32; 3],
 }
 
-/// Simulated motion profiles.
+impl SimErrorModel {
+    pub const IDENTITY: [f32; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    /// The ideal sensor.
+    pub fn ideal() -> Self {
+        Self { acc_matrix: Self::IDENTITY, acc_offset: [0.0; 3], gyr_offset: [0.0; 3], mag_matrix: Self::IDENTITY, mag_offset: [0.0; 3] }
+    }
+}
+
+/// Simulated motion profiles. Each starts from the pose set by [`Command::SimSetPose`] (or the
+/// simulator's default base orientation).
 pub mod sim_motion {
     pub const STILL: u8 = 0;
     /// Constant rate about the sensor z axis.
     pub const SPIN_Z: u8 = 1;
     /// Sinusoidal rocking about x, amplitude = rate / (2π · 0.5 Hz).
     pub const ROCK_X: u8 = 2;
+    /// Spin at the rate about a body axis that turns over slowly: the field direction in sensor
+    /// axes spirals over the whole sphere in 10 spin turns (3600 / rate s).
+    pub const TUMBLE: u8 = 3;
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -254,7 +272,9 @@ pub enum Command {
     GetInfo,
     GetStatus,
     SimSetMotion { profile: u8, rate_dps: f32 },
-    SimSetErrors(SimErrors),
+    /// Hold still in this orientation (sensor-to-NWU, unit quaternion w x y z).
+    SimSetPose { quat_wxyz: [f32; 4] },
+    SimSetErrorModel(SimErrorModel),
 }
 
 impl Command {
@@ -272,7 +292,8 @@ impl Command {
             Command::GetInfo => GET_INFO,
             Command::GetStatus => GET_STATUS,
             Command::SimSetMotion { .. } => SIM_SET_MOTION,
-            Command::SimSetErrors(_) => SIM_SET_ERRORS,
+            Command::SimSetPose { .. } => SIM_SET_POSE,
+            Command::SimSetErrorModel(_) => SIM_SET_ERROR_MODEL,
         }
     }
     /// Length of the arguments after the opcode, or `None` for an unknown opcode.
@@ -282,7 +303,8 @@ impl Command {
             START_STREAM | STOP_STREAM | START_LOG | STOP_LOG | SAVE_CALIBRATION | REBOOT | GET_INFO | GET_STATUS => 0,
             SET_RATE | SET_NODE_ID => 1,
             SIM_SET_MOTION => 5,
-            SIM_SET_ERRORS => 42,
+            SIM_SET_POSE => 16,
+            SIM_SET_ERROR_MODEL => 108,
             _ => return None,
         })
     }
@@ -411,8 +433,11 @@ impl Message {
                     Command::SimSetMotion { profile, rate_dps } => {
                         w.u8(*profile).f32(*rate_dps);
                     }
-                    Command::SimSetErrors(e) => {
-                        w.i16s(&e.acc_offset).f32s(&e.acc_gain).i16s(&e.gyr_offset).i16s(&e.mag_offset).f32s(&e.mag_gain);
+                    Command::SimSetPose { quat_wxyz } => {
+                        w.f32s(quat_wxyz);
+                    }
+                    Command::SimSetErrorModel(e) => {
+                        w.f32s(&e.acc_matrix).f32s(&e.acc_offset).f32s(&e.gyr_offset).f32s(&e.mag_matrix).f32s(&e.mag_offset);
                     }
                     _ => {}
                 }
@@ -508,12 +533,13 @@ impl Message {
                     GET_INFO => Command::GetInfo,
                     GET_STATUS => Command::GetStatus,
                     SIM_SET_MOTION => Command::SimSetMotion { profile: r.u8(), rate_dps: r.f32() },
-                    SIM_SET_ERRORS => Command::SimSetErrors(SimErrors {
-                        acc_offset: r.i16x3(),
-                        acc_gain: r.f32s(),
-                        gyr_offset: r.i16x3(),
-                        mag_offset: r.i16x3(),
-                        mag_gain: r.f32s(),
+                    SIM_SET_POSE => Command::SimSetPose { quat_wxyz: r.f32s() },
+                    SIM_SET_ERROR_MODEL => Command::SimSetErrorModel(SimErrorModel {
+                        acc_matrix: r.f32s(),
+                        acc_offset: r.f32s(),
+                        gyr_offset: r.f32s(),
+                        mag_matrix: r.f32s(),
+                        mag_offset: r.f32s(),
                     }),
                     _ => return Err(PayloadError::UnknownCommand),
                 })
