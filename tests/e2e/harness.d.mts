@@ -16,3 +16,47 @@ export function openApp(path?: string): Promise<App>;
 export function dropFile(page: Page, name: string, bytes: Uint8Array): Promise<void>;
 export function dropFiles(page: Page, files: { name: string; bytes: Uint8Array }[]): Promise<void>;
 export function imageDifference(page: Page, a: Buffer, b: Buffer): Promise<number>;
+
+/** Send raw link bytes to the device behind the `npm run device` bridge (a second client). */
+export function sendToDevice(url: string, bytes: Uint8Array): Promise<void>;
+
+/** Everything the device sends during `ms` milliseconds (raw link bytes). */
+export function receiveFromDevice(url: string, ms: number): Promise<Uint8Array>;
+
+/** Opcodes of the test-only commands (simulated-sensor build only). */
+export const SIM_OPCODE: { readonly setMotion: 0x80; readonly setPose: 0x82; readonly setErrorModel: 0x83 };
+/** sim_set_motion profiles. */
+export const SIM_PROFILE: { readonly still: 0; readonly spinZ: 1; readonly rockX: 2; readonly tumble: 3 };
+export type SimProfile = keyof typeof SIM_PROFILE | number;
+export type Vec3 = readonly [number, number, number] | readonly number[];
+/** Row-major: 9 numbers or three rows. */
+export type Matrix3 = readonly number[] | readonly (readonly number[])[];
+export type Quat = readonly [number, number, number, number] | readonly number[];
+
+export interface SimErrorModel {
+  /** Accelerometer gain, misalignment, cross-axis (default identity). */
+  accMatrix?: Matrix3;
+  /** Accelerometer offset, counts. */
+  accOffset?: Vec3;
+  /** Gyroscope offset, counts. */
+  gyrOffset?: Vec3;
+  /** Magnetometer soft iron (default identity). */
+  magMatrix?: Matrix3;
+  /** Magnetometer hard iron, counts. */
+  magOffset?: Vec3;
+}
+
+/** Arguments of sim_set_motion (0x80): profile and rate, °/s (5 bytes). */
+export function simMotionArgs(profile: SimProfile, rateDps?: number): Uint8Array;
+/** Arguments of sim_set_pose (0x82): quaternion w x y z, sensor-to-NWU (16 bytes). */
+export function simPoseArgs(quat: Quat): Uint8Array;
+/** Arguments of sim_set_error_model (0x83): raw = M · ideal + offset (108 bytes); omitted parts are ideal. */
+export function simErrorModelArgs(model?: SimErrorModel): Uint8Array;
+/** Unit quaternion [w, x, y, z] of a rotation by `deg` degrees about `axis`. */
+export function quatFromAxisAngle(axis: Vec3, deg: number): [number, number, number, number];
+
+export type PositionName = 'Z up' | 'Z down' | 'Y up' | 'Y down' | 'X up' | 'X down';
+/** The paper's six positions as sim_set_pose quaternions (names as wasm-fusion's positionNames()). */
+export const SIX_POSES: Readonly<Record<PositionName, [number, number, number, number]>>;
+/** What an ideal accelerometer reads in each position, g. */
+export const SIX_POSE_READINGS_G: Readonly<Record<PositionName, [number, number, number]>>;

@@ -3,25 +3,17 @@
 import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';
-import WebSocket from 'ws';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import WebSocket from 'ws';
 import { startDeviceBridge } from '../../firmware/qemu/device-bridge.mjs';
-import { imageDifference, openApp, SCREENSHOT_DIR, type App } from './harness.mjs';
+import {
+  imageDifference, openApp, receiveFromDevice, SCREENSHOT_DIR, sendToDevice, SIM_OPCODE, simMotionArgs, simPoseArgs, SIX_POSES, type App,
+} from './harness.mjs';
 import { fusion } from '../web/wasm';
 
 const ELF = 'firmware/build/arm/marg-qemu.elf';
 
 type Bridge = Awaited<ReturnType<typeof startDeviceBridge>>;
-
-/** Send a raw command to the device through the bridge, as a second client would. */
-async function sendToDevice(url: string, bytes: Uint8Array): Promise<void> {
-  const ws = new WebSocket(url);
-  await new Promise((resolve, reject) => ws.once('open', resolve).once('error', reject));
-  ws.send(Buffer.from([0]));
-  ws.send(Buffer.from(bytes));
-  await new Promise((r) => setTimeout(r, 200));
-  ws.close();
-}
 
 describe('live view with the firmware in QEMU', () => {
   let app: App;
@@ -48,10 +40,7 @@ describe('live view with the firmware in QEMU', () => {
     expect(rate).toBeGreaterThan(50);
     expect(rate).toBeLessThan(150);
     // Spin the simulated sensor about z at 90 °/s: the board must turn between two screenshots.
-    const args = new Uint8Array(5);
-    args[0] = 1;
-    new DataView(args.buffer).setFloat32(1, 90, true);
-    await sendToDevice(bridge.url, fusion.encodeCommand(200, 0x80, args));
+    await sendToDevice(bridge.url, fusion.encodeCommand(200, SIM_OPCODE.setMotion, simMotionArgs('spinZ', 90)));
     await page.waitForTimeout(1000);
     const view = page.locator('#live-board');
     const a = await view.screenshot({ path: join(SCREENSHOT_DIR, 'live-1.png') });
@@ -124,8 +113,7 @@ describe('live view with the firmware in QEMU', () => {
     expect(await page.textContent('#live-device')).toContain('simulated sensor');
     expect(await page.locator('#live-plots .uplot').count()).toBe(4);
     // Heading reset: hold the simulated sensor still, then the yaw reads about 0 after it.
-    const still = new Uint8Array(5); // profile 0 (still), rate 0
-    await sendToDevice(bridge.url, fusion.encodeCommand(201, 0x80, still));
+    await sendToDevice(bridge.url, fusion.encodeCommand(201, SIM_OPCODE.setMotion, simMotionArgs('still')));
     await page.waitForTimeout(500);
     await page.click('#live-tare');
     await page.waitForSelector('body[data-live-tare-deg]');
@@ -134,6 +122,20 @@ describe('live view with the firmware in QEMU', () => {
     await page.click('#disconnect');
     await page.waitForSelector('body[data-live=disconnected]');
     await page.close();
+  });
+
+  it('holds the pose sent by sim_set_pose: "X up" streams +1 g on the accelerometer x axis', async () => {
+    await sendToDevice(bridge.url, fusion.encodeSimpleCommand(202, 'start_stream'));
+    await sendToDevice(bridge.url, fusion.encodeCommand(203, SIM_OPCODE.setPose, simPoseArgs(SIX_POSES['X up'])));
+    const dec = new fusion.ProtocolDecoder();
+    const samples = dec.push(await receiveFromDevice(bridge.url, 1000)).filter((m: { type: string }) => m.type === 'sample');
+    dec.free();
+    expect(samples.length).toBeGreaterThan(20);
+    const oneG = 1000 / 0.061; // counts
+    const mean = [0, 1, 2].map((k) => samples.reduce((s: number, m: { acc: number[] }) => s + m.acc[k], 0) / samples.length);
+    expect(Math.abs(mean[0] - oneG)).toBeLessThan(0.01 * oneG);
+    expect(Math.abs(mean[1])).toBeLessThan(0.01 * oneG);
+    expect(Math.abs(mean[2])).toBeLessThan(0.01 * oneG);
   });
 
   it('shows a banner when the module goes away and reconnects when it is back', async () => {
