@@ -29,8 +29,8 @@ export const SIM_OPCODE: { readonly setMotion: 0x80; readonly setPose: 0x82; rea
 export const SIM_PROFILE: { readonly still: 0; readonly spinZ: 1; readonly rockX: 2; readonly tumble: 3 };
 export type SimProfile = keyof typeof SIM_PROFILE | number;
 export type Vec3 = readonly [number, number, number] | readonly number[];
-/** Row-major: 9 numbers or three rows. */
-export type Matrix3 = readonly number[] | readonly (readonly number[])[];
+/** 3×3, row-major: 9 numbers. */
+export type Matrix3 = readonly number[];
 export type Quat = readonly [number, number, number, number] | readonly number[];
 
 export interface SimErrorModel {

@@ -105,9 +105,9 @@ export const SIM_PROFILE = { still: 0, spinZ: 1, rockX: 2, tumble: 3 };
 
 const IDENTITY3 = [1, 0, 0, 0, 1, 0, 0, 0, 1];
 
-/** A 3×3 matrix as 9 numbers, row-major: accepts [[…],[…],[…]] or 9 numbers. */
+/** A 3×3 matrix: 9 numbers, row-major. */
 function flat9(m, name) {
-  const v = Array.isArray(m?.[0]) ? m.flat() : Array.from(m ?? []);
+  const v = Array.from(m ?? []);
   if (v.length !== 9) throw new Error(`${name}: a 3×3 matrix (9 numbers, row-major), got ${v.length}`);
   return v;
 }

@@ -82,7 +82,7 @@ describe('argument builders of the simulated sensor commands (tests/e2e/harness.
   });
   it('default to the ideal sensor and check their shapes', () => {
     const dec = new fusion.ProtocolDecoder();
-    const [m] = dec.push(fusion.encodeCommand(1, h.SIM_OPCODE.setErrorModel, h.simErrorModelArgs({ magMatrix: [[1.1, 0, 0], [0, 0.9, 0], [0, 0, 1]] })));
+    const [m] = dec.push(fusion.encodeCommand(1, h.SIM_OPCODE.setErrorModel, h.simErrorModelArgs({ magMatrix: [1.1, 0, 0, 0, 0.9, 0, 0, 0, 1] })));
     dec.free();
     expect(m).toMatchObject({ command: 'sim_set_error_model', acc_matrix: [1, 0, 0, 0, 1, 0, 0, 0, 1], acc_offset: [0, 0, 0], gyr_offset: [0, 0, 0], mag_offset: [0, 0, 0] });
     expect(sameValue(m.mag_matrix, [1.1, 0, 0, 0, 0.9, 0, 0, 0, 1])).toBe(true);
