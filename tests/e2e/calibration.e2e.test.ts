@@ -96,8 +96,10 @@ describe('calibration wizard with the firmware in QEMU', () => {
     await page.click('#tab-calibration');
     await page.click('#cal-start');
     await page.waitForSelector('#cal-panel [data-role=gyro]', { timeout: 15_000 });
-    const offsets = (await page.textContent('#cal-panel [data-role=gyro]'))!;
-    for (const o of INJECTED.gyrOffset) expect(offsets).toContain(o.toFixed(0)); // "35.0", "-22.0", "14.0" (±0.05 counts of noise)
+    // The 2 s mean of a gyroscope with ≈ 3 counts rms of noise (σ of the mean ≈ 0.2 counts):
+    // within 1 count (≈ 5σ) of the injected offset, as the table shows it ("offset, counts" row).
+    const measured = (await page.locator('#cal-panel [data-role=gyro] tr:nth-child(2) td').allTextContents()).map(Number);
+    INJECTED.gyrOffset.forEach((o, k) => expect(Math.abs(measured[k] - o), `gyroscope offset ${measured}`).toBeLessThan(1));
     await page.click('#cal-panel [data-action=next]');
 
     // The six faces, each held until the wizard has recorded it.
