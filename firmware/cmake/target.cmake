@@ -22,3 +22,5 @@ endfunction()
 
 fw_image(marg-hw stm32f405.ld 0)
 fw_image(marg-qemu qemu_netduinoplus2.ld 1)
+# The QEMU image keeps its calibration store in RAM, in the host tests' flash model.
+target_sources(marg-qemu.elf PRIVATE src/hal/host/flash_model.c)

@@ -121,7 +121,7 @@ describe('calibration wizard with the firmware in QEMU', () => {
     await page.click('#cal-panel [data-action=next]');
 
     // Turn the module through all directions until every figure passes.
-    await sendToDevice(bridge.url, motion(3, 45));
+    await sendToDevice(bridge.url, motion(3, 120)); // one pass over the sphere takes 3600/120 = 30 s
     await page.waitForSelector('body[data-cal-mag-pass=true]', { timeout: 90_000 });
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-3-mag-done.png') });
     await page.click('#cal-panel [data-action=next]');
@@ -137,10 +137,18 @@ describe('calibration wizard with the firmware in QEMU', () => {
     expect(Math.abs(Number(await page.getAttribute('body', 'data-cal-live-g')) - 1)).toBeLessThan(0.003);
     expect(await page.textContent('#cal-history')).toMatch(/sent/);
 
+    // Restarted, the module still uses it (the QEMU image keeps its store in RAM across a reset).
+    const before = await readModule(bridge.url);
+    await sendToDevice(bridge.url, fusion.encodeSimpleCommand(seq++ & 0xff, 'reboot'));
+    await new Promise((r) => setTimeout(r, 1500));
+    const { calibration: c, info } = await readModule(bridge.url);
+    await sendToDevice(bridge.url, fusion.encodeSimpleCommand(seq++ & 0xff, 'start_stream'));
+    expect(c.crc_ok).toBe(true);
+    // (The gyroscope's offset and σ are measured again at every start-up, as in the paper.)
+    for (const k of ['acc_x', 'acc_sigma_g', 'mag_mr', 'mag_mr0']) expect(c[k], `${k} after the restart`).toEqual(before.calibration[k]);
+    expect(Number(c.cal_seq)).toBeGreaterThan(0); // a saved set (the default has 0)
     // What the module stores, read by the test itself, recovers the injected errors: the stored
     // model applied to what the erroneous sensor reads gives 1 g and a constant |B| everywhere.
-    const { calibration: c, info } = await readModule(bridge.url);
-    expect(c.crc_ok).toBe(true);
     const X = c.acc_x as number[];
     const MR = c.mag_mr as number[];
     const MR0 = c.mag_mr0 as number[];
@@ -154,7 +162,10 @@ describe('calibration wizard with the firmware in QEMU', () => {
       const mag = add(mul(INJECTED.magMatrix, earthToSensor(q, FIELD_NWU_GAUSS.map((v) => v * countsPerGauss))), INJECTED.magOffset);
       b.push(norm(mul(MR, [mag[0] - MR0[0], mag[1] - MR0[1], mag[2] - MR0[2]])));
     }
-    expect(Math.max(...g.map((v) => Math.abs(v - 1)))).toBeLessThan(0.003); // |g| within 0.3 % of 1 g
+    const worstG = Math.max(...g.map((v) => Math.abs(v - 1)));
+    const meanB0 = b.reduce((s, v) => s + v, 0) / b.length;
+    console.log(`calibration e2e: stored block on 500 random orientations: worst | |g| − 1 | = ${(worstG * 100).toFixed(3)} %, |B| spread ${((Math.sqrt(b.reduce((s, v) => s + (v - meanB0) ** 2, 0) / b.length) / meanB0) * 100).toFixed(3)} %; live |a| after sending ${await page.getAttribute('body', 'data-cal-live-g')} g`);
+    expect(worstG).toBeLessThan(0.003); // |g| within 0.3 % of 1 g
     const meanB = b.reduce((s, v) => s + v, 0) / b.length;
     const spreadB = Math.sqrt(b.reduce((s, v) => s + (v - meanB) ** 2, 0) / b.length) / meanB;
     expect(spreadB).toBeLessThan(0.015); // |B| spread ≤ 1.5 %

@@ -51,6 +51,17 @@ describe('LiveSession (live worker core)', () => {
     session.free();
   });
 
+  it('keeps the time axis going when the module restarts (its clock begins again at 0)', () => {
+    const session = new fusion.LiveSession('');
+    const { rows } = feed(session, new Uint8Array([...demo, ...demo]), 5); // the demo "recorded twice"
+    const L = session.rowLength;
+    const n = rows.length / L;
+    expect(n).toBe(2 * 11_429);
+    for (let i = 1; i < n; i++) expect(rows[i * L + LiveRow.tS]).toBeGreaterThan(rows[(i - 1) * L + LiveRow.tS]);
+    expect(rows[(n - 1) * L + LiveRow.tS]).toBeCloseTo(240, 0);
+    session.free();
+  });
+
   it('counts garbage and damaged frames and keeps going', () => {
     const session = new fusion.LiveSession('');
     const damaged = demo.slice(0, 200_000);

@@ -5,6 +5,9 @@
 #include "drivers/rn41.h"
 #include "drivers/sd_spi.h"
 #include "hal/stm32f4/hal.h"
+#if FW_SIMULATED
+#include "hal/host/flash_model.h"
+#endif
 
 #define RN41_BAUD 115200u
 
@@ -21,6 +24,11 @@ static void reboot(void *ctx) {
 static device_t device;
 #if FW_SIMULATED
 static lsm9ds0_sim_t sim;
+/* QEMU ignores internal flash programming, so the calibration store is the NOR flash model the
+ * host tests use, kept in a RAM region outside every section of the image (linker symbol): QEMU
+ * reloads only the image's sections on a reset, so a saved set survives `reboot` as on the
+ * module — but not a restart of QEMU. */
+extern flash_model_t _ram_flash;
 #else
 static sd_log_t sd_log;
 static sd_spi_t sd_card;
@@ -36,10 +44,14 @@ int main(void) {
     board_serial(serial);
     static const device_io_t io = {link_write, battery, power, reboot, NULL};
 #if FW_SIMULATED
-    /* QEMU: internal flash writes are ignored there, so there is no calibration store (CAL_SET
-     * works in RAM; save_calibration is NACKed flash_error). */
+    /* The store's bytes are left as they are: after a reset they hold what was saved before
+     * (at power-on QEMU's RAM reads 0, which the store's CRC check rejects: identity). */
+    _ram_flash.steps = 0;
+    _ram_flash.cut_after = -1;
+    static flash_dev_t flash;
+    flash = flash_model_dev(&_ram_flash);
     lsm9ds0_sim_init(&sim, time_us);
-    device_init(&device, &io, lsm9ds0_sim_g(&sim), lsm9ds0_sim_xm(&sim), NULL, NULL, &sim, serial, time_us());
+    device_init(&device, &io, lsm9ds0_sim_g(&sim), lsm9ds0_sim_xm(&sim), &flash, NULL, &sim, serial, time_us());
 #else
     /* Name the Bluetooth module after the chip's id, so modules are told apart when pairing. */
     static const char hex[] = "0123456789ABCDEF";

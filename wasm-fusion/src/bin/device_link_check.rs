@@ -292,8 +292,6 @@ mod link {
         let mut oversize = vec![0x41u8; 1000];
         oversize.push(0);
         link.send_raw(&oversize);
-        let s = link.command(Command::SaveCalibration);
-        link.expect_nack(s, nack_reason::FLASH_ERROR, "save_calibration in QEMU (no flash store)");
         let s = link.command(Command::GetStatus);
         match link.wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Status(_))).map(|d| d.message) {
             Some(Message::Status(st)) => {
@@ -322,6 +320,25 @@ mod link {
             }
             m => fail(&format!("CAL_GET: {m:?}")),
         }
+
+        // Saved, the set survives a reset: the QEMU image's store is a flash model in RAM that
+        // QEMU's reset and the start-up code leave alone (firmware/src/app/main.c).
+        let s = link.command(Command::SaveCalibration);
+        link.expect_ack(s, "save_calibration (the QEMU image's store is RAM)");
+        let s = link.command(Command::Reboot);
+        link.expect_ack(s, "reboot");
+        std::thread::sleep(Duration::from_millis(1500));
+        link.flush();
+        link.send(Message::CalGet);
+        match link.wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Calibration(_))).map(|d| d.message) {
+            Some(Message::Calibration(c)) => {
+                check(c.acc_x == cal.acc_x && c.mag_mr == cal.mag_mr && c.mag_mr0 == cal.mag_mr0 && c.crc_ok(), "after reboot: the saved calibration is in force");
+                check(c.seq >= 1, &format!("after reboot: cal_seq {} (numbered by the store)", c.seq));
+            }
+            m => fail(&format!("CAL_GET after reboot: {m:?}")),
+        }
+        let s = link.command(Command::StartStream);
+        link.expect_ack(s, "start_stream after reboot");
 
         // Known motion and injected errors: the on-board orientation against the truth.
         let s = link.command(Command::SetRate { rate_hz: 100 });

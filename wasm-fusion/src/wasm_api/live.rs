@@ -23,6 +23,12 @@ struct LiveNode {
     filter: Box<dyn OrientationFilter>,
     /// Device time of the node's first sample, µs: the node's time axis starts there.
     t0_us: u64,
+    /// Time axis value at `t0_us`, s: after the module restarted (its clock went back), the
+    /// axis goes on from where it was instead of jumping back.
+    t0_s: f64,
+    /// Time axis value of the node's last sample, s.
+    last_t_s: f64,
+    last_t_us: u64,
 }
 
 #[wasm_bindgen]
@@ -163,7 +169,7 @@ impl LiveSession {
             Some(i) => i,
             None => {
                 let filter = build_online(&self.filter_name, "").expect("checked in new()");
-                self.nodes.push(LiveNode { node_id: s.node_id, filter, t0_us: s.t_us });
+                self.nodes.push(LiveNode { node_id: s.node_id, filter, t0_us: s.t_us, t0_s: 0.0, last_t_s: 0.0, last_t_us: s.t_us });
                 self.nodes.len() - 1
             }
         };
@@ -172,7 +178,15 @@ impl LiveSession {
         let acc = models.acc.apply(v(s.acc)).map(|g| g * STANDARD_GRAVITY_M_S2);
         let gyr = models.gyr.apply(v(s.gyr));
         let mag = models.mag.apply(v(s.mag));
-        let t_s = s.t_us.saturating_sub(node.t0_us) as f64 * 1e-6;
+        if s.t_us < node.last_t_us {
+            // The module restarted: its clock began again at 0. Continue the axis one nominal
+            // step after the last sample (the gap is unknown; the filter sees a short step).
+            node.t0_us = s.t_us;
+            node.t0_s = node.last_t_s + 0.01;
+        }
+        let t_s = node.t0_s + (s.t_us - node.t0_us) as f64 * 1e-6;
+        node.last_t_s = t_s;
+        node.last_t_us = s.t_us;
         let flags = node.filter.update(&MargSample { t_s, acc_m_s2: acc, gyr_rad_s: gyr, mag_ut: mag });
         let q = change_earth_frame(&node.filter.orientation(), node.filter.earth_frame(), EarthFrame::Enu);
         self.rows.push(f32::from(s.node_id));

@@ -32,7 +32,7 @@ const ACC_BUFFER_S = 2.5;
 const MAG_FIT_EVERY_MS = 1000;
 const MAG_MIN_POINTS = 60;
 /** What the magnetometer step asks for (docs/calibration.md, "The wizard"). */
-export const MAG_PASS = { coveragePct: 60, fitErrorPct: 3, spreadAfterPct: 1.5 };
+export const MAG_PASS = { coveragePct: 75, fitErrorPct: 3, spreadAfterPct: 1.5 };
 /** After sending, the live check averages this many calibrated samples. */
 const LIVE_CHECK_SAMPLES = 100;
 const STANDARD_GRAVITY_M_S2 = 9.80665;
@@ -682,7 +682,7 @@ export class CalibrationWizard {
         ${this.accel ? this.accelSummary() : ''}
         ${this.accelError ? `<p class="error" data-role="guidance">${esc(this.accelError)}</p>` : ''}
         <p>${button('skip', 'Skip (keep the module’s)')} ${button('next', 'Next', !this.accel)}</p>`;
-      const next = this.positions.findIndex((p, i) => !p && i < 6);
+      const next = POSE_HINTS.findIndex((_, i) => !this.positions[i]);
       const hint = POSE_HINTS[next < 0 ? 0 : next];
       this.board?.setOrientation(...hint);
     } else if (s === 'mag') {
