@@ -3,7 +3,7 @@
 // (poses, turns) while clicking through the wizard like a user, then checks what the module
 // stores.
 import { execFileSync } from 'node:child_process';
-import { existsSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { startDeviceBridge } from '../../firmware/qemu/device-bridge.mjs';
@@ -93,6 +93,9 @@ describe('calibration wizard with the firmware in QEMU', () => {
     const { page } = app;
     await sendToDevice(bridge.url, command(SIM_OPCODE.setErrorModel, simErrorModelArgs(INJECTED)));
     await sendToDevice(bridge.url, pose(SIX_POSES['Z up']));
+    // Record the whole session in the Live tab too: the next test calibrates from that log.
+    await page.click('#live-record');
+    await page.waitForSelector('body[data-live-recording=recording]');
     await page.click('#tab-calibration');
     await page.click('#cal-start');
     await page.waitForSelector('#cal-panel [data-role=gyro]', { timeout: 15_000 });
@@ -124,6 +127,10 @@ describe('calibration wizard with the firmware in QEMU', () => {
     await sendToDevice(bridge.url, motion(3, 120)); // one pass over the sphere takes 3600/120 = 30 s
     await page.waitForSelector('body[data-cal-mag-pass=true]', { timeout: 90_000 });
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-3-mag-done.png') });
+    await page.click('#tab-live');
+    await page.click('#live-record');
+    await page.waitForSelector('body[data-live-recording=stopped]');
+    await page.click('#tab-calibration');
     await page.click('#cal-panel [data-action=next]');
     await page.waitForSelector('body[data-cal-step=review]');
     expect(await page.textContent('#cal-panel [data-role=verdict]')).toMatch(/^Good calibration/);
@@ -170,6 +177,39 @@ describe('calibration wizard with the firmware in QEMU', () => {
     const spreadB = Math.sqrt(b.reduce((s, v) => s + (v - meanB) ** 2, 0) / b.length) / meanB;
     expect(spreadB).toBeLessThan(0.015); // |B| spread ≤ 1.5 %
     expect(app.consoleErrors).toEqual([]);
+  });
+
+  it('calibrates from the recorded log, exports the calibration and imports it again', async () => {
+    const { page } = app;
+    // The log recorded during the first test (six faces, tilted poses, the tumble).
+    await page.click('#tab-live');
+    const [recording] = await Promise.all([page.waitForEvent('download'), page.click('#live-recordings [data-action=download]')]);
+    const logPath = join(SCREENSHOT_DIR, 'calibration-session.BIN');
+    await recording.saveAs(logPath);
+    await page.click('#tab-calibration');
+    await page.setInputFiles('#cal-log', logPath);
+    await page.waitForSelector('#cal-panel [data-role=verdict], #cal-panel [data-role=guidance]', { timeout: 30_000 });
+    const review = (await page.textContent('#cal-panel'))!;
+    expect(await page.locator('#cal-panel [data-role=verdict]').count(), review).toBe(1);
+    expect(review, review).toMatch(/^4\. Review/);
+    const after = Number(/\|g\| error, worst face: [\d.]+ % before → ([\d.]+) % after/.exec(review)?.[1]);
+    expect(after, review).toBeLessThan(0.3);
+    const spread = Number(/\|B\| spread: [\d.]+ % before → ([\d.]+) % after/.exec(review)?.[1]);
+    expect(spread, review).toBeLessThan(1.5);
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-from-log.png') });
+    const tables = async () => (await page.locator('#cal-panel table.coefficients').allTextContents()).join('\n');
+    const fromLog = await tables();
+
+    const [exported] = await Promise.all([page.waitForEvent('download'), page.click('#cal-panel [data-action=export]')]);
+    const jsonPath = join(SCREENSHOT_DIR, 'calibration-exported.json');
+    await exported.saveAs(jsonPath);
+    const json = JSON.parse(readFileSync(jsonPath, 'utf8'));
+    expect(json.schema).toBe('marg-calibration/1');
+    expect(Object.keys(json)).toEqual(expect.arrayContaining(['accelerometer', 'gyroscope', 'magnetometer']));
+    await page.setInputFiles('#cal-import', jsonPath);
+    await expect.poll(async () => await page.textContent('#cal-panel [data-role=note]').catch(() => ''), { timeout: 10_000 }).toMatch(/^Imported calibration-/);
+    expect(await tables()).toBe(fromLog);
+    expect(await page.textContent('#cal-history')).toMatch(/import calibration-.*json/);
   });
 
   it('gives guidance, not coefficients, for only two accelerometer positions', async () => {

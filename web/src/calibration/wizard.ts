@@ -108,6 +108,8 @@ export class CalibrationWizard {
   private step: Step = 'idle';
   private timer?: ReturnType<typeof setInterval>;
   private busy = false;
+  /** A log or file is being read: the review has nothing to show yet. */
+  private loading = false;
   private note = '';
 
   private readonly gyroBuffer = new Rolling();
@@ -220,6 +222,7 @@ export class CalibrationWizard {
     this.reset();
     this.origin = `log ${file.name}`;
     this.note = `Reading ${file.name}…`;
+    this.loading = true;
     this.go('review', false);
     try {
       const r = await this.client.call<LogResult>({ type: 'log', bytes: await file.arrayBuffer(), nodeId: null });
@@ -237,8 +240,10 @@ export class CalibrationWizard {
       await this.review();
     } catch (err) {
       this.note = `Could not calibrate from ${file.name}: ${(err as Error).message}`;
-      this.renderStep();
+    } finally {
+      this.loading = false;
     }
+    this.renderStep();
   }
 
   private async importJson(file: File): Promise<void> {
@@ -753,6 +758,7 @@ export class CalibrationWizard {
 
   private reviewHtml(button: (a: string, l: string, d?: boolean) => string): string {
     const b = this.block;
+    if (this.loading) return `<h2>4. Review</h2>`;
     if (!b) return `<h2>4. Review</h2><p class="error" data-role="guidance">Nothing was calibrated, so there is nothing to send.</p>`;
     const k = b.coefficients;
     const v = this.verdict();
