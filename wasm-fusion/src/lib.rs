@@ -4,6 +4,7 @@
 //! This crate owns everything from frames to orientation; it is used natively (benchmarks,
 //! command-line tools, tests) and in the browser through [`wasm_api`].
 
+pub mod body;
 pub mod calibration;
 pub mod envelope;
 pub mod filters;
