@@ -12,4 +12,5 @@ pub mod log;
 pub mod metrics;
 pub mod orientation;
 pub mod protocol;
+pub mod seeded_rng;
 pub mod wasm_api;

@@ -1,0 +1,121 @@
+//! Joint-angle accuracy on simulated limbs: simulate, fuse each module with a filter of the
+//! crate, align from the protocol's reference pose (and flexions), compare with the true angles.
+//! Used by the tests (which assert the targets) and by `body_accuracy` (which prints the figures).
+
+use super::limb_session::{LimbSession, ModuleSample};
+use super::limb_simulation::{simulate_limb, LimbSimSettings, SimulatedLimb};
+use crate::filters::registry::run_batch;
+use crate::filters::{BatchOutput, SampleSeries};
+use crate::orientation::{EarthFrame, Orientation};
+
+#[derive(Clone, Copy, Debug)]
+pub struct LimbAccuracy {
+    /// RMS error of each clinical angle over the free movement, degrees.
+    pub rms_deg: [f64; 9],
+    /// Angle between the found and the true sensor-to-segment mounting, per module, degrees.
+    pub mounting_error_deg: [f64; 3],
+}
+
+impl LimbAccuracy {
+    pub fn worst_rms_deg(&self) -> f64 {
+        self.rms_deg.iter().cloned().fold(0.0, f64::max)
+    }
+}
+
+/// How the session is aligned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlignmentOptions {
+    /// Refine every segment from its protocol flexion.
+    pub refine_with_flexions: bool,
+    /// Error of the facing direction the session is told, rad (the subject faced elsewhere).
+    pub facing_error_rad: f64,
+}
+
+fn fuse(sim: &SimulatedLimb, k: usize, filter: &str) -> Result<BatchOutput, String> {
+    let m = &sim.modules[k];
+    let series = SampleSeries::new(&sim.t_s, &m.acc_m_s2, &m.gyr_rad_s, &m.mag_ut)?;
+    run_batch(filter, "", &series, EarthFrame::Enu)
+}
+
+/// Build the session of a simulated recording from fused tracks.
+pub fn session_for(sim: &SimulatedLimb, tracks: &[Vec<Orientation>; 3], facing_rad: f64, refine: bool) -> Result<LimbSession, String> {
+    let in_window = |(t0, t1): (f64, f64)| {
+        // Leave the first second to the filter's start-up and 0.2 s at each end.
+        let a = sim.t_s.partition_point(|&t| t < t0 + 1.0);
+        let b = sim.t_s.partition_point(|&t| t < t1 - 0.2);
+        a..b
+    };
+    let r = in_window(sim.protocol.reference_s);
+    let mut session = LimbSession::from_reference_pose(sim.chain.clone(), facing_rad, [0, 1, 2].map(|k| &tracks[k][r.clone()]))?;
+    if refine {
+        let module_samples = |k: usize, range: std::ops::Range<usize>| -> Vec<ModuleSample> {
+            let g = &sim.modules[k].gyr_rad_s;
+            range.map(|i| (tracks[k][i], [g[3 * i] as f64, g[3 * i + 1] as f64, g[3 * i + 2] as f64])).collect()
+        };
+        for k in 0..3 {
+            let (t0, t1) = sim.protocol.flexion_s[k];
+            let w = sim.t_s.partition_point(|&t| t < t0)..sim.t_s.partition_point(|&t| t < t1);
+            let distal = module_samples(k, w.clone());
+            let proximal = if k > 0 { Some(module_samples(k - 1, w)) } else { None };
+            session.refine_with_flexion(k, proximal.as_deref(), &distal)?;
+        }
+    }
+    Ok(session)
+}
+
+/// Simulate, fuse with `filter` and measure.
+pub fn limb_accuracy(settings: &LimbSimSettings, filter: &str, options: AlignmentOptions) -> Result<LimbAccuracy, String> {
+    let sim = simulate_limb(settings);
+    let mut tracks: [Vec<Orientation>; 3] = Default::default();
+    for (k, track) in tracks.iter_mut().enumerate() {
+        let out = fuse(&sim, k, filter)?;
+        *track = (0..out.len()).map(|i| out.orientation(i)).collect();
+    }
+    let session = session_for(&sim, &tracks, settings.facing_rad + options.facing_error_rad, options.refine_with_flexions)?;
+    let (m0, m1) = sim.protocol.movement_s;
+    let mut sum_sq = [0.0; 9];
+    let mut n = 0usize;
+    for i in 0..sim.t_s.len() {
+        if sim.t_s[i] < m0 || sim.t_s[i] > m1 {
+            continue;
+        }
+        let est = session.angles_deg(&[tracks[0][i], tracks[1][i], tracks[2][i]]);
+        for j in 0..9 {
+            let mut d = est[j] - sim.angles_deg[i][j];
+            d -= 360.0 * (d / 360.0).round();
+            sum_sq[j] += d * d;
+        }
+        n += 1;
+    }
+    let mounting_error_deg =
+        [0, 1, 2].map(|k| crate::orientation::angle_between(&session.alignments[k].segment_to_sensor, &sim.segment_to_sensor[k]).to_degrees());
+    Ok(LimbAccuracy { rms_deg: sum_sq.map(|s| (s / n.max(1) as f64).sqrt()), mounting_error_deg })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::segment_chain::{Limb, Side};
+
+    const STATIC: AlignmentOptions = AlignmentOptions { refine_with_flexions: false, facing_error_rad: 0.0 };
+
+    #[test]
+    fn body_joint_angles_within_2_deg_rms_from_the_static_pose() {
+        for (limb, side, rate, seed) in [(Limb::Upper, Side::Right, 100.0, 1), (Limb::Lower, Side::Left, 100.0, 2), (Limb::Upper, Side::Left, 50.0, 3), (Limb::Lower, Side::Right, 200.0, 4)] {
+            let a = limb_accuracy(&LimbSimSettings::new(limb, side, rate, seed), "robust", STATIC).unwrap();
+            println!("{limb:?} {side:?} {rate} Hz: RMS {:?} °, mounting {:?} °", a.rms_deg.map(|v| (v * 100.0).round() / 100.0), a.mounting_error_deg);
+            assert!(a.worst_rms_deg() < 2.0, "{limb:?} {side:?} {rate} Hz: {:?}", a.rms_deg);
+        }
+    }
+
+    #[test]
+    fn body_flexions_make_the_angles_independent_of_the_facing_direction() {
+        let s = LimbSimSettings::new(Limb::Upper, Side::Right, 100.0, 7);
+        let wrong = 25f64.to_radians();
+        let static_only = limb_accuracy(&s, "robust", AlignmentOptions { refine_with_flexions: false, facing_error_rad: wrong }).unwrap();
+        let refined = limb_accuracy(&s, "robust", AlignmentOptions { refine_with_flexions: true, facing_error_rad: wrong }).unwrap();
+        println!("facing 25° off: static {:?}, refined {:?}", static_only.rms_deg, refined.rms_deg);
+        assert!(static_only.worst_rms_deg() > 5.0, "the facing error must show without refinement: {:?}", static_only.rms_deg);
+        assert!(refined.worst_rms_deg() < 2.0, "{:?}", refined.rms_deg);
+    }
+}

@@ -1,0 +1,233 @@
+//! Synthetic three-module limb recordings with known joint angles (test support and the
+//! `body_accuracy` figures).
+//!
+//! The trunk stands still facing `facing_rad`; the limb follows smooth joint-angle trajectories
+//! (clinical angles, [`super::joint_angles`]) after a protocol of a static reference pose and one
+//! flexion movement per joint. Each module sits on its segment at a random orientation (the
+//! misalignment the reference pose must find), 4 cm off the segment axis. Its samples come from
+//! the kinematics: gyroscope = angular velocity in the sensor frame, accelerometer = specific
+//! force (linear acceleration of the module plus gravity reaction), magnetometer = a homogeneous
+//! earth field; each with white noise and a constant bias as a MEMS module has them.
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use super::joint_angles::segments_from_angles_deg;
+use super::segment_chain::{Limb, SegmentChain, Side};
+use super::sensor_alignment::body_to_earth;
+use crate::orientation::Orientation;
+use crate::seeded_rng::SplitMix64;
+
+/// Gravity, m/s².
+pub const GRAVITY_M_S2: f64 = 9.81;
+/// Earth field in ENU, µT (north and down, dip ≈ 66°, as in central Europe).
+pub const EARTH_FIELD_ENU_UT: [f64; 3] = [0.0, 19.0, -44.0];
+
+#[derive(Clone, Copy, Debug)]
+pub struct LimbSimSettings {
+    pub limb: Limb,
+    pub side: Side,
+    pub height_m: f64,
+    pub rate_hz: f64,
+    /// Length of the free movement after the protocol, s.
+    pub movement_s: f64,
+    /// Direction the subject faces (azimuth from east, counter-clockwise), rad.
+    pub facing_rad: f64,
+    pub seed: u64,
+    /// White noise per sample: gyroscope rad/s, accelerometer m/s², magnetometer µT.
+    pub gyr_noise_rad_s: f64,
+    pub acc_noise_m_s2: f64,
+    pub mag_noise_ut: f64,
+    /// Largest constant bias per axis: gyroscope rad/s, accelerometer m/s².
+    pub gyr_bias_rad_s: f64,
+    pub acc_bias_m_s2: f64,
+}
+
+impl LimbSimSettings {
+    /// Noise and bias of an LSM9DS0-class module (gyroscope 0.3 °/s RMS at 100 Hz, bias up to
+    /// 1 °/s; accelerometer 0.03 m/s², bias 0.05 m/s²; magnetometer 0.3 µT).
+    pub fn new(limb: Limb, side: Side, rate_hz: f64, seed: u64) -> Self {
+        Self {
+            limb,
+            side,
+            height_m: 1.75,
+            rate_hz,
+            movement_s: 30.0,
+            facing_rad: 0.6,
+            seed,
+            gyr_noise_rad_s: 0.005,
+            acc_noise_m_s2: 0.03,
+            mag_noise_ut: 0.3,
+            gyr_bias_rad_s: 0.0175,
+            acc_bias_m_s2: 0.05,
+        }
+    }
+}
+
+/// Phases of the protocol, s from the start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Protocol {
+    /// The reference pose: `[start, end)`.
+    pub reference_s: (f64, f64),
+    /// One flexion movement of joint k alone: `[start, end)`.
+    pub flexion_s: [(f64, f64); 3],
+    /// Free movement of all joints.
+    pub movement_s: (f64, f64),
+}
+
+/// One module's samples, interleaved `x, y, z` per sample (the crate's `SampleSeries` layout).
+#[derive(Clone, Debug, Default)]
+pub struct ModuleSamples {
+    pub acc_m_s2: Vec<f32>,
+    pub gyr_rad_s: Vec<f32>,
+    pub mag_ut: Vec<f32>,
+}
+
+pub struct SimulatedLimb {
+    pub chain: SegmentChain,
+    pub protocol: Protocol,
+    pub t_s: Vec<f64>,
+    pub modules: [ModuleSamples; 3],
+    /// The true clinical angles per sample (9, degrees).
+    pub angles_deg: Vec<[f64; 9]>,
+    /// The true sensor-to-segment mounting of each module: `v_sensor = mounting ⊗ v_segment`.
+    pub segment_to_sensor: [Orientation; 3],
+}
+
+const REFERENCE_S: f64 = 3.0;
+const FLEXION_S: f64 = 3.0;
+const RAMP_S: f64 = 1.0;
+
+fn smoothstep(u: f64) -> f64 {
+    let u = u.clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
+/// Amplitude (deg), frequency (Hz), offset (deg) of each clinical angle in the free movement:
+/// ranges of daily activity (reaching, walking-like leg swings), not the anatomical limits.
+fn trajectories(limb: Limb) -> [(f64, f64, f64); 9] {
+    match limb {
+        Limb::Upper => [
+            (35.0, 0.13, 35.0),  // shoulder flexion 0…70
+            (12.0, 0.21, 15.0),  // abduction 3…27
+            (25.0, 0.17, 0.0),   // internal rotation ±25
+            (50.0, 0.25, 55.0),  // elbow flexion 5…105
+            (2.0, 0.19, 0.0),    // valgus ±2 (the elbow is almost a hinge)
+            (35.0, 0.30, 0.0),   // pronation ±35
+            (30.0, 0.35, 5.0),   // wrist flexion −25…35
+            (12.0, 0.27, 3.0),   // ulnar deviation
+            (3.0, 0.23, 0.0),    // wrist rotation (small)
+        ],
+        Limb::Lower => [
+            (25.0, 0.15, 15.0),  // hip flexion −10…40
+            (8.0, 0.22, 0.0),    // adduction ±8
+            (12.0, 0.18, 0.0),   // internal rotation ±12
+            (40.0, 0.27, 42.0),  // knee flexion 2…82
+            (2.0, 0.2, 0.0),     // knee adduction ±2
+            (8.0, 0.31, 0.0),    // knee internal rotation ±8
+            (18.0, 0.33, 0.0),   // ankle dorsiflexion ±18
+            (10.0, 0.29, 0.0),   // inversion ±10
+            (6.0, 0.24, 0.0),    // ankle internal rotation ±6
+        ],
+    }
+}
+
+/// Flexion of each joint during its protocol phase, deg (zero before and after).
+const FLEXION_AMPLITUDE_DEG: [f64; 3] = [40.0, 60.0, 30.0];
+
+impl Protocol {
+    pub fn new(movement_s: f64) -> Self {
+        let f0 = REFERENCE_S;
+        let flexion_s = [0, 1, 2].map(|k| (f0 + k as f64 * FLEXION_S, f0 + (k + 1) as f64 * FLEXION_S));
+        let m0 = f0 + 3.0 * FLEXION_S;
+        Self { reference_s: (0.0, REFERENCE_S), flexion_s, movement_s: (m0, m0 + movement_s) }
+    }
+
+    /// The true clinical angles at time `t_s`.
+    pub fn angles_deg(&self, limb: Limb, t_s: f64) -> [f64; 9] {
+        let mut a = [0.0; 9];
+        for (k, &(t0, t1)) in self.flexion_s.iter().enumerate() {
+            if t_s > t0 && t_s < t1 {
+                // Two flexion cycles that start and end at rest; the knee flexes positive,
+                // every other first angle too, so one sign fits all.
+                let u = (t_s - t0) / (t1 - t0);
+                a[3 * k] = FLEXION_AMPLITUDE_DEG[k] * 0.5 * (1.0 - (4.0 * std::f64::consts::PI * u).cos());
+            }
+        }
+        if t_s > self.movement_s.0 {
+            let tau = t_s - self.movement_s.0;
+            let ramp = smoothstep(tau / RAMP_S);
+            for (i, (amp, f_hz, offset)) in trajectories(limb).iter().enumerate() {
+                // Offsets are approached along the ramp so the angles start at 0.
+                a[i] = ramp * (offset + amp * (2.0 * std::f64::consts::PI * f_hz * tau + i as f64).sin() - amp * (i as f64).sin());
+            }
+        }
+        a
+    }
+}
+
+/// Simulate one session.
+pub fn simulate_limb(s: &LimbSimSettings) -> SimulatedLimb {
+    let mut rng = SplitMix64::new(s.seed);
+    let chain = SegmentChain::from_height(s.limb, s.side, s.height_m);
+    let protocol = Protocol::new(s.movement_s);
+    let body = body_to_earth(s.facing_rad);
+    let segment_to_sensor = [0, 1, 2].map(|_| random_rotation(&mut rng));
+    let offsets_m = [0, 1, 2].map(|_| {
+        let u = Vector3::from(rng.unit_vector());
+        u * 0.04
+    });
+    let field = Vector3::from(EARTH_FIELD_ENU_UT);
+    let gyr_bias: [Vector3<f64>; 3] = [0, 1, 2].map(|_| Vector3::from_fn(|_, _| rng.range(-1.0, 1.0) * s.gyr_bias_rad_s));
+    let acc_bias: [Vector3<f64>; 3] = [0, 1, 2].map(|_| Vector3::from_fn(|_, _| rng.range(-1.0, 1.0) * s.acc_bias_m_s2));
+
+    // Pose of module k at time t: sensor-to-earth orientation and position (m, earth frame).
+    let pose = |t: f64, k: usize| {
+        let segs = segments_from_angles_deg(s.limb, s.side, &protocol.angles_deg(s.limb, t));
+        let joints = chain.joint_positions(&segs);
+        let along = chain.limb.segment_direction(k) * (0.5 * chain.lengths_m[k]);
+        let p_body = joints[k] + segs[k] * (along + offsets_m[k]);
+        (body * segs[k] * segment_to_sensor[k].inverse(), body * p_body)
+    };
+
+    let n = ((protocol.movement_s.1) * s.rate_hz).floor() as usize;
+    let mut out = SimulatedLimb {
+        chain: chain.clone(),
+        protocol,
+        t_s: Vec::with_capacity(n),
+        modules: Default::default(),
+        angles_deg: Vec::with_capacity(n),
+        segment_to_sensor,
+    };
+    let h = 1e-3; // s, step of the numerical derivatives (the trajectories are smooth)
+    for i in 0..n {
+        let t = i as f64 / s.rate_hz;
+        out.t_s.push(t);
+        out.angles_deg.push(protocol.angles_deg(s.limb, t));
+        for k in 0..3 {
+            let (q_minus, p_minus) = pose(t - h, k);
+            let (q, p) = pose(t, k);
+            let (q_plus, p_plus) = pose(t + h, k);
+            let gyr = (q_minus.inverse() * q_plus).scaled_axis() / (2.0 * h);
+            let acc_earth = (p_plus - 2.0 * p + p_minus) / (h * h) + Vector3::z() * GRAVITY_M_S2;
+            let acc = q.inverse() * acc_earth;
+            let mag = q.inverse() * field;
+            let m = &mut out.modules[k];
+            push_noisy(&mut m.gyr_rad_s, gyr + gyr_bias[k], s.gyr_noise_rad_s, &mut rng);
+            push_noisy(&mut m.acc_m_s2, acc + acc_bias[k], s.acc_noise_m_s2, &mut rng);
+            push_noisy(&mut m.mag_ut, mag, s.mag_noise_ut, &mut rng);
+        }
+    }
+    out
+}
+
+/// A uniformly distributed random rotation (the module may sit on the segment any way round).
+pub fn random_rotation(rng: &mut SplitMix64) -> Orientation {
+    let q = nalgebra::Quaternion::new(rng.normal(), rng.normal(), rng.normal(), rng.normal());
+    UnitQuaternion::new_normalize(q)
+}
+
+pub(crate) fn push_noisy(out: &mut Vec<f32>, v: Vector3<f64>, sigma: f64, rng: &mut SplitMix64) {
+    for c in 0..3 {
+        out.push((v[c] + sigma * rng.normal()) as f32);
+    }
+}
