@@ -5,13 +5,25 @@
 //! * [`joint_angles`]: ISB-like joint angles;
 //! * [`limb_session`]: three modules → segment orientations, joint angles, joint positions;
 //! * [`limb_simulation`], [`limb_accuracy`]: synthetic three-module limbs with known angles;
+//! * [`sagittal_axis`], [`gait_events`], [`foot_pitch`], [`gait_analysis`], [`motor_activity`]:
+//!   gait events, strides and activity from one foot module, mounted any way round;
+//! * [`walking_simulation`]: synthetic walking from one foot module with known events, [`gait_accuracy`]
+//!   the comparison of found and true events;
 //!
 //! Conventions and measured figures: docs/body.md.
 
 pub mod anthropometry;
+pub mod foot_pitch;
+pub mod gait_accuracy;
+pub mod gait_analysis;
+pub mod gait_events;
 pub mod joint_angles;
 pub mod limb_accuracy;
 pub mod limb_session;
 pub mod limb_simulation;
+pub mod motor_activity;
+pub mod sagittal_axis;
 pub mod segment_chain;
 pub mod sensor_alignment;
+pub mod walking_simulation;
+pub mod zero_phase_lowpass;

@@ -1,0 +1,185 @@
+//! Gait events of one foot from its module's sagittal angular rate `g` (toes-up positive, from
+//! [`super::sagittal_axis`], zero-phase low-passed) and accelerometer.
+//!
+//! A gait cycle seen by a foot module: foot flat (g ≈ 0) → heel off, push-off (g < 0, the foot
+//! turns toes-down about the toe, fastest at toe off) → swing (one positive lobe: the pitch
+//! climbs from its minimum just after toe off to its maximum just before contact) → heel strike
+//! (an impact in the accelerometer) → loading response (g < 0, the foot turns down about the
+//! heel) → foot flat. Rules (after Mariani et al., J. Biomech. 43:2999, 2010, for the foot):
+//!
+//! * **swing**: a positive lobe of g turning the foot by at least `min_swing_deg` with a peak of
+//!   at least `min_swing_peak_rad_s`;
+//! * **toe off**: the minimum of g (fastest toes-down turn) in the `toe_off_search_s` before the
+//!   swing, refined by a parabola through three samples;
+//! * **heel strike**: the onset of the impact: in the window `hs_window_s` around the swing's
+//!   end (the pitch maximum), the first sample whose change of acceleration from the previous
+//!   sample reaches half the window's largest change, minus half a sample (the contact lies
+//!   between the two samples); without a change of at least `min_impact_m_s2` the pitch maximum
+//!   is taken;
+//! * **foot flat**: g back above `flat_fraction` of the loading response's minimum; **heel off**:
+//!   the last time before the push-off that g was above `flat_fraction` of its minimum. Without a
+//!   flat phase (running, shuffling) both are absent.
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaitEventSettings {
+    /// Cut-off of the gyroscope low-pass that finds the swings, Hz.
+    pub gyr_lowpass_hz: f64,
+    /// Cut-off of the gyroscope low-pass that times the events, Hz (at most 0.35 × the rate).
+    /// Higher than the first: a low cut-off moves the extremum of an asymmetric peak (the
+    /// push-off's rate grows for 0.2 s and collapses within 0.05 s at toe off).
+    pub gyr_timing_hz: f64,
+    pub min_swing_deg: f64,
+    pub min_swing_peak_rad_s: f64,
+    pub toe_off_search_s: f64,
+    /// Heel-strike search window around the swing's end, s: (before, after).
+    pub hs_window_s: (f64, f64),
+    /// Smallest change of acceleration between two samples that counts as an impact, m/s².
+    pub min_impact_m_s2: f64,
+    pub flat_fraction: f64,
+    /// Strides outside these durations are not counted (a pause, a stumble), s.
+    pub min_stride_s: f64,
+    pub max_stride_s: f64,
+}
+
+impl Default for GaitEventSettings {
+    fn default() -> Self {
+        Self {
+            gyr_lowpass_hz: 8.0,
+            gyr_timing_hz: 20.0,
+            min_swing_deg: 20.0,
+            min_swing_peak_rad_s: 1.5,
+            toe_off_search_s: 0.35,
+            hs_window_s: (0.06, 0.12),
+            min_impact_m_s2: 5.0,
+            flat_fraction: 0.05,
+            min_stride_s: 0.5,
+            max_stride_s: 2.5,
+        }
+    }
+}
+
+/// The events of one swing and the stance before the next, s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwingEvents {
+    pub toe_off_s: f64,
+    pub heel_strike_s: f64,
+    /// Whether the heel strike came from an impact (else from the pitch maximum).
+    pub impact: bool,
+    /// Foot flat and heel off of the stance after this heel strike.
+    pub foot_flat_s: Option<f64>,
+    pub heel_off_s: Option<f64>,
+}
+
+/// Linear interpolation of the time where `g` crosses `level` between samples i−1 and i.
+fn crossing(t: &[f64], g: &[f64], i: usize, level: f64) -> f64 {
+    let (g0, g1) = (g[i - 1] - level, g[i] - level);
+    if g1 == g0 {
+        return t[i];
+    }
+    t[i - 1] + (t[i] - t[i - 1]) * (g0 / (g0 - g1))
+}
+
+/// Time of the minimum of `g` over `range`, refined by a parabola through its neighbours.
+fn minimum(t: &[f64], g: &[f64], range: std::ops::Range<usize>) -> Option<(usize, f64)> {
+    let i = range.clone().min_by(|&a, &b| g[a].total_cmp(&g[b]))?;
+    if i == 0 || i + 1 >= g.len() || !range.contains(&i) {
+        return Some((i, t[i]));
+    }
+    let (a, b, c) = (g[i - 1], g[i], g[i + 1]);
+    let denom = a - 2.0 * b + c;
+    let offset = if denom > 0.0 { (0.5 * (a - c) / denom).clamp(-0.5, 0.5) } else { 0.0 };
+    let dt = if offset >= 0.0 { t[i + 1] - t[i] } else { t[i] - t[i - 1] };
+    Some((i, t[i] + offset * dt))
+}
+
+/// Detect the swings and their events. `g_swing_rad_s` and `g_timing_rad_s` are the sagittal
+/// rate low-passed at `gyr_lowpass_hz` and at `gyr_timing_hz`, `acc_m_s2` the raw
+/// accelerometer, `t_s` strictly increasing at a roughly constant step `dt_s`.
+pub fn detect_swings(t_s: &[f64], g_swing_rad_s: &[f64], g_timing_rad_s: &[f64], acc_m_s2: &[[f64; 3]], dt_s: f64, s: &GaitEventSettings) -> Vec<SwingEvents> {
+    let n = t_s.len();
+    let index_at = |time: f64| t_s.partition_point(|&x| x < time).min(n);
+    let g_rad_s = g_timing_rad_s;
+    // Impact signal: the change of the acceleration from the previous sample. Contact stops
+    // the heel within a few milliseconds, faster than any swing motion changes.
+    let impact: Vec<f64> = (0..n)
+        .map(|i| if i == 0 { 0.0 } else { (0..3).map(|c| (acc_m_s2[i][c] - acc_m_s2[i - 1][c]).powi(2)).sum::<f64>().sqrt() })
+        .collect();
+
+    // Positive lobes: (first index above 0, first index after it at or below 0).
+    let mut lobes = Vec::new();
+    let mut start = None;
+    let g_swing = g_swing_rad_s;
+    for i in 1..n {
+        if g_swing[i] > 0.0 && g_swing[i - 1] <= 0.0 {
+            start = Some(i);
+        } else if g_swing[i] <= 0.0 && g_swing[i - 1] > 0.0 {
+            if let Some(a) = start.take() {
+                lobes.push((a, i));
+            }
+        }
+    }
+    let swings: Vec<(usize, usize)> = lobes
+        .into_iter()
+        .filter(|&(a, b)| {
+            let turn: f64 = g_swing[a..b].iter().sum::<f64>() * dt_s;
+            let peak = g_swing[a..b].iter().cloned().fold(0.0, f64::max);
+            turn.to_degrees() >= s.min_swing_deg && peak >= s.min_swing_peak_rad_s
+        })
+        .collect();
+
+    let mut out: Vec<SwingEvents> = Vec::with_capacity(swings.len());
+    // Index of each toe off's minimum (None when the swing had no push-off minimum).
+    let mut toe_off_index: Vec<Option<usize>> = Vec::with_capacity(swings.len());
+    for (j, &(a, b)) in swings.iter().enumerate() {
+        let previous_end = if j > 0 { swings[j - 1].1 } else { 0 };
+        let next_start = swings.get(j + 1).map_or(n, |w| w.0);
+        // Toe off: fastest toes-down turn before the swing.
+        let from = index_at(t_s[a] - s.toe_off_search_s).max(previous_end);
+        let (toe_off_s, to_index) = match minimum(t_s, g_rad_s, from..a) {
+            Some((i, time)) if g_rad_s[i] < 0.0 => (time, Some(i)),
+            _ => (crossing(t_s, g_rad_s, a, 0.0), None),
+        };
+        toe_off_index.push(to_index);
+        // Heel strike: the impact around the swing's end (the pitch maximum, where the finer
+        // rate crosses zero near the swing lobe's end).
+        let near = index_at(t_s[b] - 0.05).max(a + 1)..index_at(t_s[b] + 0.05).min(n);
+        let pitch_max_s = near
+            .clone()
+            .find(|&i| g_rad_s[i] <= 0.0 && g_rad_s[i - 1] > 0.0)
+            .map_or_else(|| crossing(t_s, g_swing, b, 0.0), |i| crossing(t_s, g_rad_s, i, 0.0));
+        let w0 = index_at(pitch_max_s - s.hs_window_s.0).max(a);
+        let w1 = index_at(pitch_max_s + s.hs_window_s.1).min(next_start);
+        let peak = impact[w0..w1].iter().cloned().fold(0.0, f64::max);
+        let (heel_strike_s, from_impact) = if peak >= s.min_impact_m_s2 {
+            let i = (w0..w1).find(|&i| impact[i] >= 0.5 * peak).unwrap_or(w0);
+            (t_s[i] - 0.5 * dt_s, true)
+        } else {
+            (pitch_max_s, false)
+        };
+        out.push(SwingEvents { toe_off_s, heel_strike_s, impact: from_impact, foot_flat_s: None, heel_off_s: None });
+    }
+    // Foot flat and heel off of each stance between a heel strike and the next toe off.
+    for j in 0..out.len().saturating_sub(1) {
+        let hs = index_at(out[j].heel_strike_s);
+        let Some(pmin) = toe_off_index[j + 1] else { continue };
+        if hs + 2 >= pmin {
+            continue;
+        }
+        let loading_end = index_at(out[j].heel_strike_s + 0.3).min(pmin);
+        let Some((lmin, _)) = minimum(t_s, g_rad_s, hs..loading_end) else { continue };
+        if g_rad_s[lmin] >= 0.0 || lmin >= pmin {
+            continue;
+        }
+        let ff_level = s.flat_fraction * g_rad_s[lmin];
+        let ho_level = s.flat_fraction * g_rad_s[pmin];
+        let ff = (lmin + 1..=pmin).find(|&i| g_rad_s[i] >= ff_level).map(|i| crossing(t_s, g_rad_s, i, ff_level));
+        let ho = (lmin + 1..=pmin).rev().find(|&i| g_rad_s[i - 1] >= ho_level).map(|i| crossing(t_s, g_rad_s, i, ho_level));
+        if let (Some(ff), Some(ho)) = (ff, ho) {
+            if ff < ho {
+                out[j].foot_flat_s = Some(ff);
+                out[j].heel_off_s = Some(ho);
+            }
+        }
+    }
+    out
+}
