@@ -7,12 +7,14 @@
 //! * [`limb_simulation`], [`limb_accuracy`]: synthetic three-module limbs with known angles;
 //! * [`sagittal_axis`], [`gait_events`], [`foot_pitch`], [`gait_analysis`], [`motor_activity`]:
 //!   gait events, strides and activity from one foot module, mounted any way round;
+//!   [`bilateral_gait`]: both feet together;
 //! * [`walking_simulation`]: synthetic walking from one foot module with known events, [`gait_accuracy`]
 //!   the comparison of found and true events;
 //!
 //! Conventions and measured figures: docs/body.md.
 
 pub mod anthropometry;
+pub mod bilateral_gait;
 pub mod foot_pitch;
 pub mod gait_accuracy;
 pub mod gait_analysis;

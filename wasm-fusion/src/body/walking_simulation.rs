@@ -97,6 +97,20 @@ pub struct SimulatedWalk {
     pub foot_to_sensor: Orientation,
 }
 
+impl SimulatedWalk {
+    /// The recording as the CSV that `npm run gait` reads.
+    pub fn to_csv(&self) -> String {
+        use std::fmt::Write;
+        let mut out = String::from("t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n");
+        for (i, t) in self.t_s.iter().enumerate() {
+            let a = &self.acc_m_s2[3 * i..3 * i + 3];
+            let g = &self.gyr_rad_s[3 * i..3 * i + 3];
+            let _ = writeln!(out, "{t:.6},{},{},{},{},{},{}", a[0], a[1], a[2], g[0], g[1], g[2]);
+        }
+        out
+    }
+}
+
 /// One gait cycle's parameters (with stride-to-stride variability), times relative to HS.
 #[derive(Clone, Copy, Debug)]
 struct Cycle {

@@ -1,0 +1,107 @@
+//! `npm run bench:body` — the measured accuracy of the body module on synthetic recordings:
+//! gait events (median |error| per event over rates, speeds, random mountings and seeds) and
+//! joint angles (RMS per angle, static pose alone and with the flexion refinement).
+//!
+//! `npm run bench:body -- --walk-csv FILE.csv [RATE_HZ] [slow|normal|fast]` writes one synthetic
+//! walk as the CSV `npm run gait` reads, with its true events on stderr.
+
+use wasm_fusion::body::gait_accuracy::{gait_accuracy, median_abs};
+use wasm_fusion::body::limb_accuracy::{limb_accuracy, AlignmentOptions};
+use wasm_fusion::body::limb_simulation::LimbSimSettings;
+use wasm_fusion::body::segment_chain::{Limb, Side};
+use wasm_fusion::body::walking_simulation::{simulate_walk, WalkSimSettings, WalkingSpeed};
+
+const SEEDS: u64 = 5;
+
+fn speed(name: &str) -> WalkingSpeed {
+    match name {
+        "slow" => WalkingSpeed::Slow,
+        "fast" => WalkingSpeed::Fast,
+        _ => WalkingSpeed::Normal,
+    }
+}
+
+fn gait_table() {
+    println!("## Gait events ({SEEDS} walks of 20 strides per cell, random mounting each)\n");
+    println!("| rate Hz | speed | strides found/true | missed | spurious | HS ms | TO ms | FF ms | HO ms | pitch HS ° | pitch TO ° |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut all_hs = Vec::new();
+    let mut all_to = Vec::new();
+    for rate in [50.0, 100.0, 200.0, 400.0] {
+        for sp in [WalkingSpeed::Slow, WalkingSpeed::Normal, WalkingSpeed::Fast] {
+            let (mut found, mut truth, mut missed, mut spurious) = (0, 0, 0, 0);
+            let (mut hs, mut to, mut ff, mut ho, mut phs, mut pto) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+            for seed in 0..SEEDS {
+                let a = gait_accuracy(&WalkSimSettings::new(rate, sp, 1000 + seed)).expect("analysis");
+                found += a.detected_strides;
+                truth += a.true_strides;
+                missed += a.missed;
+                spurious += a.spurious;
+                hs.extend(a.heel_strike_ms);
+                to.extend(a.toe_off_ms);
+                ff.extend(a.foot_flat_ms);
+                ho.extend(a.heel_off_ms);
+                phs.extend(a.pitch_heel_strike_deg);
+                pto.extend(a.pitch_toe_off_deg);
+            }
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+            println!(
+                "| {rate} | {sp:?} | {found}/{truth} | {missed} | {spurious} | {:.1} ({:+.1}) | {:.1} ({:+.1}) | {:.1} ({:+.1}) | {:.1} ({:+.1}) | {:.1} | {:.1} |",
+                median_abs(&hs),
+                mean(&hs),
+                median_abs(&to),
+                mean(&to),
+                median_abs(&ff),
+                mean(&ff),
+                median_abs(&ho),
+                mean(&ho),
+                median_abs(&phs),
+                median_abs(&pto)
+            );
+            all_hs.extend(hs);
+            all_to.extend(to);
+        }
+    }
+    println!("\nmedian |error| over all: heel strike {:.1} ms, toe off {:.1} ms (in brackets above: mean signed error, the bias)\n", median_abs(&all_hs), median_abs(&all_to));
+}
+
+fn limb_table() {
+    println!("## Joint angles (RMS °, 30 s of movement, robust 9D fusion, random module mountings)\n");
+    println!("| limb | side | rate Hz | alignment | worst angle | 9 angles (joint order, flexion first) |");
+    println!("|---|---|---|---|---|---|");
+    let cases = [(Limb::Upper, Side::Right, 100.0), (Limb::Upper, Side::Left, 50.0), (Limb::Lower, Side::Right, 100.0), (Limb::Lower, Side::Left, 200.0)];
+    for (k, (limb, side, rate)) in cases.into_iter().enumerate() {
+        let s = LimbSimSettings::new(limb, side, rate, 500 + k as u64);
+        for (label, o) in [
+            ("static pose", AlignmentOptions { refine_with_flexions: false, facing_error_rad: 0.0 }),
+            ("static pose, facing 25° off", AlignmentOptions { refine_with_flexions: false, facing_error_rad: 25f64.to_radians() }),
+            ("+ flexions, facing 25° off", AlignmentOptions { refine_with_flexions: true, facing_error_rad: 25f64.to_radians() }),
+        ] {
+            let a = limb_accuracy(&s, "robust", o).expect("limb");
+            let angles: Vec<String> = a.rms_deg.iter().map(|v| format!("{v:.2}")).collect();
+            println!("| {limb:?} | {side:?} | {rate} | {label} | {:.2} | {} |", a.worst_rms_deg(), angles.join(" "));
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--walk-csv") {
+        let path = args.get(1).unwrap_or_else(|| {
+            eprintln!("--walk-csv needs a file name");
+            std::process::exit(2)
+        });
+        let rate = args.get(2).and_then(|r| r.parse().ok()).unwrap_or(100.0);
+        let sim = simulate_walk(&WalkSimSettings::new(rate, speed(args.get(3).map_or("normal", String::as_str)), 1));
+        std::fs::write(path, sim.to_csv()).unwrap_or_else(|e| {
+            eprintln!("{path}: {e}");
+            std::process::exit(1)
+        });
+        for s in &sim.strides {
+            eprintln!("true stride: heel strike {:.3} s, toe off {:.3} s", s.heel_strike_s, s.toe_off_s);
+        }
+        return;
+    }
+    gait_table();
+    limb_table();
+}

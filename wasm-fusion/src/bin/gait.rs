@@ -1,0 +1,68 @@
+//! `npm run gait -- FILE.csv` — gait events and stride metrics of one foot module, JSON on
+//! stdout; `npm run gait -- --left LEFT.csv --right RIGHT.csv` — both feet (one time base).
+//!
+//! CSV header `t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z` (s, m/s², rad/s; columns found by name,
+//! others ignored), any mounting of the module on the foot, any rate ≥ 50 Hz. On input that
+//! cannot be analysed the message goes to stderr and the exit code is 1 (2 for usage errors).
+
+use std::path::Path;
+
+use wasm_fusion::body::bilateral_gait::combine_feet;
+use wasm_fusion::body::gait_analysis::{analyse_gait, GaitAnalysis};
+use wasm_fusion::body::gait_events::GaitEventSettings;
+use wasm_fusion::calibration::json::Json;
+use wasm_fusion::log::broad_csv;
+
+const USAGE: &str = "usage:
+  gait FILE.csv                        one foot module
+  gait --left LEFT.csv --right RIGHT.csv   both feet, one time base
+CSV header: t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z (s, m/s², rad/s), rate ≥ 50 Hz";
+
+fn fail(code: i32, msg: &str) -> ! {
+    eprintln!("{msg}");
+    std::process::exit(code)
+}
+
+/// Read and analyse one file; every problem becomes a message naming the file.
+fn analyse_file(path: &Path) -> Result<GaitAnalysis, String> {
+    let name = path.display();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    let rec = broad_csv::parse(&text).map_err(|e| format!("{name}: {e}"))?;
+    // Rows with a missing value: report them all (up to 10 row numbers), analyse nothing.
+    let bad: Vec<usize> = (0..rec.len())
+        .filter(|&i| !(rec.t_s[i].is_finite() && rec.acc_m_s2[3 * i..3 * i + 3].iter().chain(&rec.gyr_rad_s[3 * i..3 * i + 3]).all(|v| v.is_finite())))
+        .collect();
+    if !bad.is_empty() {
+        let shown: Vec<String> = bad.iter().take(10).map(|i| (i + 1).to_string()).collect();
+        let more = if bad.len() > 10 { format!(" and {} more", bad.len() - 10) } else { String::new() };
+        return Err(format!(
+            "{name}: {} of {} data rows have NaN or empty values (data rows {}{more}, counted from 1 after the header)",
+            bad.len(),
+            rec.len(),
+            shown.join(", ")
+        ));
+    }
+    let series = rec.series();
+    let series = wasm_fusion::filters::SampleSeries { mag_ut: &[], ..series };
+    analyse_gait(&series, &GaitEventSettings::default()).map_err(|e| format!("{name}: {e}"))
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let report = match args.as_slice() {
+        [file] if !file.starts_with("--") => analyse_file(Path::new(file)).map(|a| a.to_json()),
+        [a, left, b, right] if a == "--left" && b == "--right" => analyse_file(Path::new(left)).and_then(|l| {
+            let r = analyse_file(Path::new(right))?;
+            Ok(Json::Obj(vec![
+                ("bilateral".into(), combine_feet(&l.strides, &r.strides).to_json()),
+                ("left".into(), l.to_json()),
+                ("right".into(), r.to_json()),
+            ]))
+        }),
+        _ => fail(2, USAGE),
+    };
+    match report {
+        Ok(json) => println!("{}", json.pretty()),
+        Err(e) => fail(1, &e),
+    }
+}

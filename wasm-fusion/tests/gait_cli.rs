@@ -1,0 +1,80 @@
+//! `npm run gait` end to end: the binary on CSV files written from the synthetic walking model,
+//! and its errors on bad input.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use wasm_fusion::body::walking_simulation::{simulate_walk, WalkSimSettings, WalkingSpeed};
+
+fn temp_file(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gait-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn run(args: &[&std::path::Path]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_gait")).args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+fn median_abs_ms(mut v: Vec<f64>) -> f64 {
+    v.iter_mut().for_each(|x| *x = x.abs() * 1000.0);
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+#[test]
+fn gait_cli_finds_the_strides_of_a_generated_walk() {
+    let sim = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 42));
+    let path = temp_file("walk.csv", &sim.to_csv());
+    let (code, stdout, stderr) = run(&[&path]);
+    assert_eq!(code, 0, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let strides = json["strides"].as_array().unwrap();
+    assert_eq!(strides.len(), sim.strides.len(), "no missed or spurious stride");
+    let hs: Vec<f64> = strides.iter().zip(&sim.strides).map(|(s, t)| s["heel_strike_s"].as_f64().unwrap() - t.heel_strike_s).collect();
+    let to: Vec<f64> = strides.iter().zip(&sim.strides).map(|(s, t)| s["toe_off_s"].as_f64().unwrap() - t.toe_off_s).collect();
+    assert!(median_abs_ms(hs.clone()) <= 20.0 && median_abs_ms(to.clone()) <= 20.0, "HS {hs:?} TO {to:?}");
+    for key in ["stride_time_s", "cadence_steps_min", "stance_pct", "swing_pct", "pitch_heel_strike_deg", "pitch_toe_off_deg", "foot_flat_s", "heel_off_s"] {
+        assert!(strides[0][key].is_number(), "{key} missing");
+    }
+    let cadence = json["cadence_steps_min"]["mean"].as_f64().unwrap();
+    assert!((cadence - 120.0 / 1.08).abs() < 5.0, "cadence {cadence}");
+    assert!(json["activity"]["active_time_s"].as_f64().unwrap() > 15.0);
+}
+
+#[test]
+fn gait_cli_two_feet() {
+    let left = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 5));
+    let right = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 6));
+    let (l, r) = (temp_file("left.csv", &left.to_csv()), temp_file("right.csv", &right.to_csv()));
+    let out = Command::new(env!("CARGO_BIN_EXE_gait")).arg("--left").arg(&l).arg("--right").arg(&r).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["left"]["strides"].as_array().unwrap().len(), 20);
+    assert!(json["bilateral"]["steps"].is_array());
+}
+
+#[test]
+fn gait_cli_explains_bad_input() {
+    let header = "t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n";
+    let rows = |n: usize, rate: f64| (0..n).map(|i| format!("{},0,0,9.81,0,0,0\n", i as f64 / rate)).collect::<String>();
+    let cases = [
+        ("missing.csv", format!("t_s,acc_x,acc_y,acc_z,gyr_x,gyr_z\n{}", "0,0,0,9.81,0,0\n"), "gyr_y"),
+        ("nan.csv", format!("{header}{}0.9,NaN,0,9.81,0,0,0\n1.0,0,0,9.81,0,,0\n", rows(90, 100.0)), "2 of 92 data rows have NaN or empty values (data rows 91, 92"),
+        ("short.csv", format!("{header}{}", rows(100, 100.0)), "too short"),
+        ("slow.csv", format!("{header}{}", rows(400, 20.0)), "below 50 Hz"),
+        ("still.csv", format!("{header}{}", rows(1000, 100.0)), "no walking"),
+        ("text.csv", format!("{header}0,a,0,0,0,0,0\n"), "not a number"),
+    ];
+    for (name, text, expected) in cases {
+        let (code, _, stderr) = run(&[&temp_file(name, &text)]);
+        assert_eq!(code, 1, "{name}: {stderr}");
+        assert!(stderr.contains(expected), "{name}: '{stderr}' should contain '{expected}'");
+    }
+    let (code, _, stderr) = run(&[]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("usage"));
+}
