@@ -11,10 +11,13 @@
 //! * [`walking_simulation`]: synthetic walking from one foot module with known events, [`gait_accuracy`]
 //!   the comparison of found and true events;
 //!
+//! * [`bvh_export`], [`session_csv`]: BVH of a limb session, CSV of joint angles and gait events.
+//!
 //! Conventions and measured figures: docs/body.md.
 
 pub mod anthropometry;
 pub mod bilateral_gait;
+pub mod bvh_export;
 pub mod foot_pitch;
 pub mod gait_accuracy;
 pub mod gait_analysis;
@@ -26,6 +29,7 @@ pub mod limb_simulation;
 pub mod motor_activity;
 pub mod sagittal_axis;
 pub mod segment_chain;
+pub mod session_csv;
 pub mod sensor_alignment;
 pub mod walking_simulation;
 pub mod zero_phase_lowpass;
