@@ -6,7 +6,11 @@
 #                                  a smaller download for everyone)
 #   web/src/wasm-pkg-calibration/  the calibration wizard's worker: the same crate with the
 #                                  feature calibration-api, loaded only when the wizard runs
-# The second is built in its own target folder, so switching features never rebuilds the first.
+#   web/src/wasm-pkg-limbs/        the Limbs view: the same crate with the feature body-api
+#                                  (limb and gait analysis), loaded only by that view
+# The others are built in target folders of their own, so switching features never rebuilds the
+# first. Each names its features alone (--no-default-features): the defaults hold every API, for
+# the tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -35,4 +39,5 @@ build_package() {
 }
 
 build_package web/src/wasm-pkg wasm-fusion/target --no-default-features
-build_package web/src/wasm-pkg-calibration wasm-fusion/target/calibration-pkg --features calibration-api
+build_package web/src/wasm-pkg-calibration wasm-fusion/target/calibration-pkg --no-default-features --features calibration-api
+build_package web/src/wasm-pkg-limbs wasm-fusion/target/limbs-pkg --no-default-features --features body-api

@@ -5,10 +5,14 @@
 #[path = "wasm_common.rs"]
 #[macro_use]
 mod wasm_common;
+#[path = "wasm_body.rs"]
+#[macro_use]
+mod wasm_body;
 
 use wasm_bindgen_test::*;
 
 shared_wasm_tests!();
+body_wasm_tests!();
 
 /// Points on a distorted sphere (Fibonacci lattice): field 50, hard iron [30, −20, 10],
 /// axis gains 1.1 / 0.9 / 1.0.

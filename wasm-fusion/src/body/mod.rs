@@ -10,8 +10,8 @@
 //!   [`bilateral_gait`]: both feet together;
 //! * [`walking_simulation`]: synthetic walking from one foot module with known events, [`gait_accuracy`]
 //!   the comparison of found and true events;
-//!
-//! * [`bvh_export`], [`session_csv`]: BVH of a limb session, CSV of joint angles and gait events.
+//! * [`bvh_export`], [`session_csv`]: BVH of a limb session, CSV of joint angles and gait events;
+//! * [`track_resample`]: the modules' orientation tracks on one time axis.
 //!
 //! Conventions and measured figures: docs/body.md.
 
@@ -30,6 +30,7 @@ pub mod motor_activity;
 pub mod sagittal_axis;
 pub mod segment_chain;
 pub mod session_csv;
+pub mod track_resample;
 pub mod sensor_alignment;
 pub mod walking_simulation;
 pub mod zero_phase_lowpass;
