@@ -5,6 +5,7 @@ import { FusionClient } from './worker/fusion-client';
 import { LogView } from './logs/log-view';
 import { LiveView } from './device/live-view';
 import { CalibrationWizard } from './calibration/wizard';
+import { LimbView } from './limbs/limb-view';
 
 const DEMO_URL = new URL('/demo/DEMO0001.BIN', location.href).href;
 const DEMO_CREDIT =
@@ -64,14 +65,15 @@ const wizard = new CalibrationWizard(
   },
   () => live.channel(),
 );
+const limbs = new LimbView($('limbs-view'));
 live.onOpenRecording = (file) => {
   showTab('recording');
   openFiles([file]);
 };
 
-type Tab = 'recording' | 'live' | 'calibration';
+type Tab = 'recording' | 'live' | 'calibration' | 'limbs';
 function showTab(tab: Tab) {
-  for (const t of ['recording', 'live', 'calibration'] as Tab[]) {
+  for (const t of ['recording', 'live', 'calibration', 'limbs'] as Tab[]) {
     $(`${t}-view`).hidden = t !== tab;
     $(`tab-${t}`).setAttribute('aria-selected', String(t === tab));
   }
@@ -79,17 +81,20 @@ function showTab(tab: Tab) {
   else view.hide();
   if (tab === 'live') live.activate();
   if (tab === 'calibration') wizard.activate();
+  if (tab === 'limbs') limbs.activate();
   document.body.dataset.tab = tab;
 }
 $('tab-recording').onclick = () => showTab('recording');
 $('tab-live').onclick = () => showTab('live');
 $('tab-calibration').onclick = () => showTab('calibration');
+$('tab-limbs').onclick = () => showTab('limbs');
 
 /** Open one file, or several files of one session (e.g. the SD logs of three modules). */
 async function openFiles(files: FileList | File[]) {
   const list = Array.from(files).map((file) => ({ name: file.name, file }));
   if (!list.length) return;
   $('credit').textContent = '';
+  limbs.setFiles(list.map((f) => f.file));
   await view.open(list.map((f) => f.name).join(' + '), { files: list });
 }
 

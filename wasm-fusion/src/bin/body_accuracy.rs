@@ -3,11 +3,14 @@
 //! joint angles (RMS per angle, static pose alone and with the flexion refinement).
 //!
 //! `npm run bench:body -- --walk-csv FILE.csv [RATE_HZ] [slow|normal|fast]` writes one synthetic
-//! walk as the CSV `npm run gait` reads, with its true events on stderr.
+//! walk as the CSV `npm run gait` reads, with its true events on stderr;
+//! `npm run bench:body -- --limb-csv DIR [upper|lower]` writes a simulated three-module limb
+//! session (protocol: reference pose 0–3 s, one flexion per joint, free movement) as three CSV
+//! files in the BROAD layout, named after the segments.
 
 use wasm_fusion::body::gait_accuracy::{gait_accuracy, median_abs};
 use wasm_fusion::body::limb_accuracy::{limb_accuracy, AlignmentOptions};
-use wasm_fusion::body::limb_simulation::LimbSimSettings;
+use wasm_fusion::body::limb_simulation::{simulate_limb, LimbSimSettings};
 use wasm_fusion::body::segment_chain::{Limb, Side};
 use wasm_fusion::body::walking_simulation::{simulate_walk, WalkSimSettings, WalkingSpeed};
 
@@ -100,6 +103,19 @@ fn main() {
         for s in &sim.strides {
             eprintln!("true stride: heel strike {:.3} s, toe off {:.3} s", s.heel_strike_s, s.toe_off_s);
         }
+        return;
+    }
+    if args.first().map(String::as_str) == Some("--limb-csv") {
+        let dir = std::path::PathBuf::from(args.get(1).map_or(".", String::as_str));
+        let limb = if args.get(2).map(String::as_str) == Some("upper") { Limb::Upper } else { Limb::Lower };
+        let sim = simulate_limb(&LimbSimSettings { movement_s: 12.0, ..LimbSimSettings::new(limb, Side::Right, 100.0, 21) });
+        std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        for (k, name) in limb.segment_names().iter().enumerate() {
+            let path = dir.join(format!("{}_{name}.csv", k + 1));
+            std::fs::write(&path, sim.module_csv(k)).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            eprintln!("{}", path.display());
+        }
+        eprintln!("facing {:.1}° (counter-clockwise from east), reference pose 0–3 s", LimbSimSettings::new(limb, Side::Right, 100.0, 0).facing_rad.to_degrees());
         return;
     }
     gait_table();

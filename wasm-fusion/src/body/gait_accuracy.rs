@@ -122,6 +122,20 @@ mod tests {
     }
 
     #[test]
+    fn body_leg_swings_without_walking_are_not_strides() {
+        // The foot module of the simulated leg (hip, knee and ankle flexions, free leg movement):
+        // swing-like lobes, but the foot never lands toes up and leaves toes down.
+        use crate::body::limb_simulation::{simulate_limb, LimbSimSettings};
+        use crate::body::segment_chain::{Limb, Side};
+        let sim = simulate_limb(&LimbSimSettings::new(Limb::Lower, Side::Right, 100.0, 21));
+        let m = &sim.modules[2];
+        let series = SampleSeries::new(&sim.t_s, &m.acc_m_s2, &m.gyr_rad_s, &[]).unwrap();
+        let found = analyse_gait(&series, &GaitEventSettings::default()).unwrap();
+        assert!(!found.swings.is_empty(), "the leg swings look like swings");
+        assert_eq!(found.strides.len(), 0, "{:?}", found.strides);
+    }
+
+    #[test]
     fn body_standing_still_has_no_strides() {
         let n = 1000;
         let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();

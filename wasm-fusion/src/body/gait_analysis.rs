@@ -105,6 +105,11 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
             continue;
         }
         let stance_s = next.toe_off_s - this.heel_strike_s;
+        let pitch_heel_strike_deg = value_at(series.t_s, &pitch_deg, this.heel_strike_s);
+        let pitch_toe_off_deg = value_at(series.t_s, &pitch_deg, next.toe_off_s);
+        if settings.heel_first_contact && !(pitch_heel_strike_deg > 0.0 && pitch_toe_off_deg < 0.0) {
+            continue;
+        }
         strides.push(Stride {
             heel_strike_s: this.heel_strike_s,
             foot_flat_s: this.foot_flat_s,
@@ -115,8 +120,8 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
             cadence_steps_min: 120.0 / stride_time_s,
             stance_pct: 100.0 * stance_s / stride_time_s,
             swing_pct: 100.0 * (1.0 - stance_s / stride_time_s),
-            pitch_heel_strike_deg: value_at(series.t_s, &pitch_deg, this.heel_strike_s),
-            pitch_toe_off_deg: value_at(series.t_s, &pitch_deg, next.toe_off_s),
+            pitch_heel_strike_deg,
+            pitch_toe_off_deg,
             heel_strike_from_impact: this.impact,
         });
     }

@@ -36,6 +36,10 @@ pub struct GaitEventSettings {
     /// Smallest change of acceleration between two samples that counts as an impact, m/s².
     pub min_impact_m_s2: f64,
     pub flat_fraction: f64,
+    /// Count a stride only when the foot lands toes up and leaves toes down (pitch at heel strike
+    /// > 0 > pitch at toe off), as in heel-first walking: leg swings while sitting or standing make
+    /// swing-like lobes too. Switch off for toe walking.
+    pub heel_first_contact: bool,
     /// Strides outside these durations are not counted (a pause, a stumble), s.
     pub min_stride_s: f64,
     pub max_stride_s: f64,
@@ -52,6 +56,7 @@ impl Default for GaitEventSettings {
             hs_window_s: (0.06, 0.12),
             min_impact_m_s2: 5.0,
             flat_fraction: 0.05,
+            heel_first_contact: true,
             min_stride_s: 0.5,
             max_stride_s: 2.5,
         }

@@ -93,6 +93,21 @@ pub struct SimulatedLimb {
     pub segment_to_sensor: [Orientation; 3],
 }
 
+impl SimulatedLimb {
+    /// Module `k`'s samples as a CSV in the BROAD column layout (the app and `log::broad_csv`
+    /// read it): `t_s, acc_x…z, gyr_x…z, mag_x…z`.
+    pub fn module_csv(&self, k: usize) -> String {
+        use std::fmt::Write;
+        let m = &self.modules[k];
+        let mut out = String::from("t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z,mag_x,mag_y,mag_z\n");
+        for (i, t) in self.t_s.iter().enumerate() {
+            let v = |a: &[f32]| format!("{},{},{}", a[3 * i], a[3 * i + 1], a[3 * i + 2]);
+            let _ = writeln!(out, "{t:.6},{},{},{}", v(&m.acc_m_s2), v(&m.gyr_rad_s), v(&m.mag_ut));
+        }
+        out
+    }
+}
+
 const REFERENCE_S: f64 = 3.0;
 const FLEXION_S: f64 = 3.0;
 const RAMP_S: f64 = 1.0;

@@ -1,0 +1,74 @@
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { imageDifference, openApp, SCREENSHOT_DIR, type App } from './harness.mjs';
+
+// A simulated three-module leg session (reference pose 0–3 s, one flexion per joint, then all
+// joints moving) and a simulated walk of one foot module, written by the crate's simulator.
+const dir = mkdtempSync(join(tmpdir(), 'limbs-e2e-'));
+const cargo = (...args: string[]) =>
+  execFileSync('cargo', ['run', '--quiet', '--release', '--manifest-path', 'wasm-fusion/Cargo.toml', '--bin', 'body_accuracy', '--', ...args], { stdio: ['ignore', 'ignore', 'inherit'] });
+
+describe('Limbs view in headless Chromium', () => {
+  let app: App;
+  beforeAll(async () => {
+    cargo('--limb-csv', dir, 'lower');
+    cargo('--walk-csv', join(dir, 'walk.csv'), '100', 'normal');
+    app = await openApp();
+  });
+  afterAll(async () => {
+    await app?.close();
+  });
+
+  it('draws a leg from three module files, its joint angles, and exports BVH', async () => {
+    const { page } = app;
+    // The simulated subject faces 34.4° from east (printed by the simulator; LimbSimSettings).
+    const facingDeg = 34.4;
+    await page.click('#tab-limbs');
+    await page.selectOption('#limb-kind', 'lower');
+    await page.fill('#limb-facing', String(facingDeg));
+    await page.setInputFiles('#limb-open', ['1_thigh.csv', '2_shank.csv', '3_foot.csv'].map((f) => join(dir, f)));
+    await page.waitForSelector('body[data-limbs=limb]', { timeout: 90_000 });
+    expect(await page.textContent('#limb-status')).toContain('1_thigh.csv');
+    expect(await page.locator('#limb-plot .uplot').count()).toBe(1);
+    // The view opens in the reference pose, where every angle is about zero.
+    const readout = await page.textContent('#limb-readout');
+    expect(readout).toMatch(/knee flexion -?\d+\.\d°/);
+    const knee = Number(/knee flexion (-?\d+\.\d)°/.exec(readout!)![1]);
+    expect(Math.abs(knee)).toBeLessThan(2);
+    const views = page.locator('.limb-main');
+    const still = await views.screenshot({ path: join(SCREENSHOT_DIR, 'limbs-reference.png') });
+    // Into the knee's flexion (6–9 s, two cycles of 60°: the first peak at 6.75 s, sample 675).
+    await page.$eval('#limb-time', (el) => {
+      (el as HTMLInputElement).value = '675';
+      el.dispatchEvent(new Event('input'));
+    });
+    const moved = await views.screenshot({ path: join(SCREENSHOT_DIR, 'limbs-moving.png') });
+    expect(await imageDifference(page, still, moved)).toBeGreaterThan(0.3);
+    const flexed = Number(/knee flexion (-?\d+\.\d)°/.exec((await page.textContent('#limb-readout'))!)![1]);
+    expect(flexed).toBeGreaterThan(55);
+    expect(flexed).toBeLessThan(65);
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'limbs.png'), fullPage: true });
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#limb-bvh')]);
+    const bvh = readFileSync(await download.path(), 'utf8');
+    expect(bvh.startsWith('HIERARCHY\nROOT hip')).toBe(true);
+    expect(bvh).toMatch(/Frames: \d{4}/);
+    expect(app.consoleErrors).toEqual([]);
+  });
+
+  it('shows the gait table and the foot frames of a walk', async () => {
+    const { page } = app;
+    await page.setInputFiles('#limb-open', [join(dir, 'walk.csv')]);
+    await page.waitForSelector('body[data-limbs=gait]', { timeout: 90_000 });
+    expect(await page.locator('#limb-gait-table tbody tr').count()).toBe(20);
+    expect(await page.textContent('#limb-gait-table')).toMatch(/20 strides/);
+    await page.locator('#limb-gait').screenshot({ path: join(SCREENSHOT_DIR, 'limbs-gait.png') });
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#limb-events-csv')]);
+    const csv = readFileSync(await download.path(), 'utf8').trim().split('\n');
+    expect(csv[0]).toMatch(/^heel_strike_s,foot_flat_s/);
+    expect(csv.length).toBe(21);
+    expect(app.consoleErrors).toEqual([]);
+  });
+});

@@ -1,0 +1,87 @@
+// What the Limbs worker does, as plain functions over the loaded limbs package (the app's package
+// plus the body API), so the same code runs in the worker and in Node tests.
+import type * as Limbs from '../wasm-pkg-limbs/wasm_fusion.js';
+import type { GaitData, GaitReport, LimbOptions, LimbResult } from './limb-messages';
+
+type LimbsModule = typeof Limbs;
+type RecordingJs = Limbs.RecordingJs;
+
+/** The filter the limb and the foot are fused with (9D when the modules have magnetometers). */
+const FILTER = 'robust';
+
+/** Analyse an opened session: a limb from three modules, gait from the foot (or the only module). */
+export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: LimbOptions): LimbResult {
+  const n = rec.moduleCount;
+  const moduleNames = Array.from({ length: n }, (_, i) => `${rec.fileName(i)}${rec.nodeId(i) >= 0 ? ` node ${rec.nodeId(i)}` : ''}`);
+  const result: LimbResult = { moduleNames };
+  const t = (i: number) => rec.tS(i);
+  const q = (i: number) => rec.trackQuaternions(i, FILTER);
+  if (n >= 3) {
+    const [a, b, c] = options.modules;
+    if (![a, b, c].every((m) => m >= 0 && m < n) || new Set([a, b, c]).size !== 3) {
+      result.limbError = 'choose three different modules for the three segments';
+    } else {
+      let session: Limbs.LimbSessionJs | undefined;
+      let track: Limbs.LimbTrackJs | undefined;
+      try {
+        session = wasm.LimbSessionJs.fromReferencePose(
+          options.limb, options.side, options.heightM, options.facingDeg, options.referenceFromS, options.referenceToS,
+          t(a), q(a), t(b), q(b), t(c), q(c),
+        );
+        const at = t(a);
+        track = session.track(at, t(a), q(a), t(b), q(b), t(c), q(c));
+        const limb = options.limb;
+        result.limb = {
+          tS: at,
+          positionsM: track.jointPositionsM(),
+          anglesDeg: track.anglesDeg(),
+          angleNames: wasm.jointAngleNames(limb),
+          segmentNames: limb === 'upper' ? ['upper arm', 'forearm', 'hand'] : ['thigh', 'shank', 'foot'],
+          jointNames: limb === 'upper' ? ['shoulder', 'elbow', 'wrist'] : ['hip', 'knee', 'ankle'],
+          lengthsM: Array.from(session.lengthsM()),
+        };
+        result.bvh = track.bvh();
+        result.anglesCsv = track.anglesCsv();
+      } catch (e) {
+        result.limbError = (e as Error).message;
+      } finally {
+        track?.free();
+        session?.free();
+      }
+    }
+  }
+  // Gait from the foot module of a lower limb, or from a single module.
+  const foot = n >= 3 ? (options.limb === 'lower' ? options.modules[2] : -1) : n === 1 ? 0 : -1;
+  if (foot >= 0) {
+    try {
+      result.gait = gait(wasm, rec, foot, moduleNames[foot]);
+      const g = wasm.analyseGait(rec.tS(foot), rec.accMS2(foot), rec.gyrRadS(foot));
+      result.eventsCsv = g.eventsCsv();
+      g.free();
+    } catch (e) {
+      result.gaitError = (e as Error).message;
+    }
+  }
+  return result;
+}
+
+function gait(wasm: LimbsModule, rec: RecordingJs, i: number, moduleName: string): GaitData {
+  const tS = rec.tS(i);
+  const acc = rec.accMS2(i);
+  const g = wasm.analyseGait(tS, acc, rec.gyrRadS(i));
+  try {
+    const report = JSON.parse(g.json()) as GaitReport;
+    // The module's "up" in its own frame: the mean accelerometer over the foot-flat phases.
+    const up = [0, 0, 0];
+    for (const s of report.strides) {
+      if (s.foot_flat_s === null || s.heel_off_s === null) continue;
+      for (let k = 0; k < tS.length; k++) {
+        if (tS[k] < s.foot_flat_s || tS[k] > s.heel_off_s) continue;
+        for (let c = 0; c < 3; c++) up[c] += acc[3 * k + c];
+      }
+    }
+    return { moduleName, report, tS, pitchDeg: g.pitchDeg(), quatWxyz: rec.trackQuaternions(i, FILTER), upSensor: up };
+  } finally {
+    g.free();
+  }
+}

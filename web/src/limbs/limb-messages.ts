@@ -1,0 +1,72 @@
+// The contract between the Limbs view and its worker (web/src/limbs/limb-worker.ts).
+
+export interface LimbOptions {
+  limb: 'upper' | 'lower';
+  side: 'left' | 'right';
+  heightM: number;
+  /** Direction the subject faced in the reference pose, degrees counter-clockwise from east. */
+  facingDeg: number;
+  /** The static reference pose, s from the start of the recording. */
+  referenceFromS: number;
+  referenceToS: number;
+  /** Module index (in the opened session) on each segment, proximal first. */
+  modules: [number, number, number];
+}
+
+export interface LimbData {
+  tS: Float64Array;
+  /** Root, two joints, distal end per sample: 12 values, m, body frame (x anterior, y up, z right). */
+  positionsM: Float32Array;
+  /** Nine joint angles per sample, degrees. */
+  anglesDeg: Float32Array;
+  angleNames: string[];
+  segmentNames: string[];
+  jointNames: string[];
+  lengthsM: number[];
+}
+
+export interface GaitData {
+  moduleName: string;
+  /** The report of `npm run gait` (strides, summary, activity). */
+  report: GaitReport;
+  tS: Float64Array;
+  pitchDeg: Float32Array;
+  /** The foot module's orientation (robust, sensor-to-ENU), 4 per sample. */
+  quatWxyz: Float32Array;
+  /** Mean accelerometer over the foot-flat phases (the module's "up"), and its sagittal axis. */
+  upSensor: number[];
+}
+
+export interface GaitStride {
+  heel_strike_s: number;
+  foot_flat_s: number | null;
+  heel_off_s: number | null;
+  toe_off_s: number;
+  stride_time_s: number;
+  cadence_steps_min: number;
+  stance_pct: number;
+  swing_pct: number;
+  pitch_heel_strike_deg: number;
+  pitch_toe_off_deg: number;
+}
+
+export interface GaitReport {
+  strides: GaitStride[];
+  sagittal_axis_sensor: number[];
+  activity: { active_time_s: number; steps: number; mean_intensity_m_s2: number };
+}
+
+export interface LimbResult {
+  moduleNames: string[];
+  limb?: LimbData;
+  limbError?: string;
+  gait?: GaitData;
+  gaitError?: string;
+  /** Exports, built in the worker. */
+  bvh?: string;
+  anglesCsv?: string;
+  eventsCsv?: string;
+}
+
+export type LimbRequest = { id: number; type: 'analyse'; files: File[]; options: LimbOptions };
+export type LimbReply = { id: number; type: 'result'; value: LimbResult } | { id: number; type: 'error'; message: string };

@@ -1,0 +1,273 @@
+// The Limbs tab: three modules of a session on arm, forearm and hand (or thigh, shank and foot),
+// aligned from a static reference pose; the limb as coloured segments (3D and the sagittal side
+// view of the paper's Figs. 7/8) with a trail, the nine joint angles, and — from a foot module —
+// the gait table and the foot's frames along the walk (Fig. 9). Analysis runs in its own worker.
+import uPlot from 'uplot';
+import 'uplot/dist/uPlot.min.css';
+import * as THREE from 'three';
+import { LimbClient } from './limb-client';
+import { LimbScene, TRAIL_S } from './limb-scene';
+import { FootFramesView, FRAME_STEP_S } from './foot-frames-view';
+import type { LimbOptions, LimbResult } from './limb-messages';
+
+const ANGLE_COLOURS = ['#d62728', '#ff9896', '#8c564b', '#2ca02c', '#98df8a', '#bcbd22', '#1f77b4', '#aec7e8', '#17becf'];
+
+const html = (tag: string, attrs: Record<string, string> = {}, text = '') => {
+  const el = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) el.setAttribute(k, v);
+  el.textContent = text;
+  return el;
+};
+
+export class LimbView {
+  private readonly client = new LimbClient();
+  private files: File[] = [];
+  private result?: LimbResult;
+  private scene?: LimbScene;
+  private feet?: FootFramesView;
+  private plot?: uPlot;
+  private sample = 0;
+  private playing = false;
+  private readonly el: Record<string, HTMLElement> = {};
+
+  constructor(private readonly root: HTMLElement) {
+    this.build();
+  }
+
+  /** The files of the session open in the Recordings view (analysed when the tab is shown). */
+  setFiles(files: File[]): void {
+    this.files = files;
+    this.result = undefined;
+    this.status(`${files.length} file${files.length === 1 ? '' : 's'}: ${files.map((f) => f.name).join(', ')} — press Analyse`);
+  }
+
+  activate(): void {
+    this.scene ??= new LimbScene(this.el.orbit, this.el.side);
+    this.feet ??= new FootFramesView(this.el.feet);
+    this.scene.render();
+  }
+
+  private status(text: string, error = false): void {
+    this.el.status.textContent = text;
+    this.el.status.className = error ? 'error' : '';
+  }
+
+  private build(): void {
+    const bar = html('div', { class: 'toolbar' });
+    const controls = html('span', { class: 'controls' });
+    const field = (label: string, input: HTMLElement) => {
+      const l = html('label', {}, `${label} `);
+      l.appendChild(input);
+      controls.appendChild(l);
+      return input;
+    };
+    const select = (id: string, options: [string, string][]) => {
+      const s = html('select', { id }) as HTMLSelectElement;
+      for (const [v, t] of options) s.appendChild(Object.assign(html('option', { value: v }, t)));
+      return s;
+    };
+    const number = (id: string, value: string, step: string, size = '4') => html('input', { id, type: 'number', value, step, size, style: 'width:5em' });
+    this.el.limb = field('limb', select('limb-kind', [['upper', 'arm, forearm, hand'], ['lower', 'thigh, shank, foot']]));
+    this.el.sideSel = field('side', select('limb-side', [['right', 'right'], ['left', 'left']]));
+    this.el.height = field('height m', number('limb-height', '1.75', '0.01'));
+    this.el.facing = field('facing °', number('limb-facing', '0', '5'));
+    this.el.refFrom = field('reference pose s', number('limb-ref-from', '0.5', '0.1'));
+    this.el.refTo = field('to', number('limb-ref-to', '2.5', '0.1'));
+    this.el.modules = field('modules', html('input', { id: 'limb-modules', value: '1,2,3', size: '6', title: 'module numbers on the three segments, proximal first' }));
+    const open = html('label', { class: 'file-button' }, 'Open module logs… ');
+    const input = html('input', { id: 'limb-open', type: 'file', multiple: '', hidden: '', accept: '.bin,.BIN,.csv,.gz,text/csv' }) as HTMLInputElement;
+    input.onchange = () => {
+      this.setFiles(Array.from(input.files ?? []));
+      this.analyse();
+    };
+    open.appendChild(input);
+    controls.appendChild(open);
+    const analyse = html('button', { id: 'limb-analyse', type: 'button' }, 'Analyse');
+    analyse.onclick = () => this.analyse();
+    controls.appendChild(analyse);
+    for (const [id, text, key, name] of [
+      ['limb-bvh', 'BVH', 'bvh', 'limb.bvh'],
+      ['limb-angles-csv', 'Angles CSV', 'anglesCsv', 'joint-angles.csv'],
+      ['limb-events-csv', 'Gait CSV', 'eventsCsv', 'gait-events.csv'],
+    ] as const) {
+      const b = html('button', { id, type: 'button' }, text);
+      b.onclick = () => this.download(this.result?.[key], name);
+      controls.appendChild(b);
+    }
+    bar.appendChild(controls);
+    this.root.appendChild(bar);
+
+    const main = html('div', { class: 'limb-main' });
+    this.el.orbit = html('section', { class: 'board', id: 'limb-orbit', 'aria-label': 'limb, 3D (drag to orbit)' });
+    this.el.side = html('section', { class: 'board', id: 'limb-side-view', 'aria-label': 'limb, side view (sagittal plane)' });
+    const aside = html('aside');
+    this.el.status = html('div', { id: 'limb-status', role: 'status' }, 'Open the session’s module logs (or open them in Recordings), then Analyse.');
+    this.el.readout = html('div', { id: 'limb-readout' });
+    aside.append(this.el.status, this.el.readout);
+    main.append(this.el.orbit, this.el.side, aside);
+    this.root.appendChild(main);
+
+    const player = html('div', { class: 'limb-player' });
+    const play = html('button', { id: 'limb-play', type: 'button' }, 'Play');
+    this.el.slider = html('input', { id: 'limb-time', type: 'range', min: '0', max: '0', value: '0', style: 'flex:1' });
+    this.el.time = html('span', { id: 'limb-time-label', class: 'muted' }, '0.00 s');
+    play.onclick = () => {
+      this.playing = !this.playing;
+      play.textContent = this.playing ? 'Pause' : 'Play';
+      if (this.playing) this.tick(performance.now());
+    };
+    this.el.slider.oninput = () => this.showSample(Number((this.el.slider as HTMLInputElement).value));
+    player.append(play, this.el.slider, this.el.time);
+    this.root.appendChild(player);
+
+    this.el.plot = html('section', { class: 'plots', id: 'limb-plot', 'aria-label': 'joint angles' });
+    this.root.appendChild(this.el.plot);
+    const gait = html('section', { class: 'limb-gait', id: 'limb-gait' });
+    this.el.feet = html('div', { class: 'limb-feet', id: 'limb-feet', 'aria-label': 'the foot’s frames along the walk' });
+    this.el.table = html('div', { id: 'limb-gait-table' });
+    gait.append(html('h3', {}, 'Gait'), this.el.feet, this.el.table);
+    this.root.appendChild(gait);
+  }
+
+  private options(): LimbOptions {
+    const v = (k: string) => (this.el[k] as HTMLInputElement).value;
+    const modules = v('modules').split(',').map((s) => Number(s.trim()) - 1);
+    return {
+      limb: v('limb') as LimbOptions['limb'],
+      side: v('sideSel') as LimbOptions['side'],
+      heightM: Number(v('height')),
+      facingDeg: Number(v('facing')),
+      referenceFromS: Number(v('refFrom')),
+      referenceToS: Number(v('refTo')),
+      modules: [modules[0] ?? 0, modules[1] ?? 1, modules[2] ?? 2],
+    };
+  }
+
+  async analyse(): Promise<void> {
+    if (!this.files.length) return this.status('no files: open the session’s module logs first', true);
+    this.activate();
+    document.body.dataset.limbs = 'analysing';
+    this.status('analysing…');
+    try {
+      this.result = await this.client.analyse(this.files, this.options());
+    } catch (e) {
+      document.body.dataset.limbs = 'error';
+      return this.status((e as Error).message, true);
+    }
+    const r = this.result;
+    const notes = [`modules: ${r.moduleNames.map((n, i) => `${i + 1} ${n}`).join(', ')}`];
+    if (r.limbError) notes.push(`limb: ${r.limbError}`);
+    if (r.gaitError) notes.push(`gait: ${r.gaitError}`);
+    if (!r.limb && !r.limbError) notes.push('limb: three modules are needed');
+    this.status(notes.join(' · '), Boolean(r.limbError));
+    this.showLimb();
+    this.showGait();
+    document.body.dataset.limbs = r.limb ? 'limb' : r.gait ? 'gait' : 'none';
+  }
+
+  private showLimb(): void {
+    const limb = this.result?.limb;
+    this.plot?.destroy();
+    this.plot = undefined;
+    this.el.plot.innerHTML = '';
+    if (!limb || !this.scene) return;
+    const n = limb.tS.length;
+    (this.el.slider as HTMLInputElement).max = String(n - 1);
+    const root = new THREE.Vector3(limb.positionsM[0], limb.positionsM[1], limb.positionsM[2]);
+    this.scene.fit(root, limb.lengthsM.reduce((a, b) => a + b, 0));
+    const series: uPlot.Series[] = [{ label: 't, s' }, ...limb.angleNames.map((label, k) => ({ label: label.replace(/_/g, ' '), stroke: ANGLE_COLOURS[k], width: 1, show: k % 3 === 0 }))];
+    const data: uPlot.AlignedData = [Array.from(limb.tS), ...limb.angleNames.map((_, k) => Array.from({ length: n }, (_, i) => limb.anglesDeg[9 * i + k]))];
+    this.plot = new uPlot(
+      {
+        title: 'joint angles, ° (flexion shown; click a name to show the others)',
+        width: Math.max(300, this.el.plot.clientWidth - 10),
+        height: 200,
+        scales: { x: { time: false } },
+        series,
+        hooks: { draw: [(u) => this.drawCursor(u)] },
+      },
+      data,
+      this.el.plot,
+    );
+    // Open in the middle of the reference pose (the filters' first samples are not settled).
+    const o = this.options();
+    const mid = 0.5 * (o.referenceFromS + o.referenceToS);
+    this.showSample(Math.max(0, limb.tS.findIndex((t) => t >= mid)));
+  }
+
+  private drawCursor(u: uPlot): void {
+    const t = this.result?.limb?.tS[this.sample];
+    if (t === undefined) return;
+    const x = u.valToPos(t, 'x', true);
+    const ctx = u.ctx;
+    ctx.save();
+    ctx.strokeStyle = '#333';
+    ctx.beginPath();
+    ctx.moveTo(x, u.bbox.top);
+    ctx.lineTo(x, u.bbox.top + u.bbox.height);
+    ctx.stroke();
+    ctx.restore();
+  }
+
+  private showSample(i: number): void {
+    const limb = this.result?.limb;
+    if (!limb || !this.scene) return;
+    this.sample = Math.max(0, Math.min(limb.tS.length - 1, i));
+    const p = limb.positionsM;
+    const point = (k: number, j: number) => new THREE.Vector3(p[12 * k + 3 * j], p[12 * k + 3 * j + 1], p[12 * k + 3 * j + 2]);
+    // Trail: the distal end over the last TRAIL_S seconds.
+    const t = limb.tS[this.sample];
+    let from = this.sample;
+    while (from > 0 && limb.tS[from - 1] > t - TRAIL_S) from--;
+    const step = Math.max(1, Math.ceil((this.sample - from + 1) / 1000));
+    const trail: number[] = [];
+    for (let k = from; k <= this.sample; k += step) trail.push(p[12 * k + 9], p[12 * k + 10], p[12 * k + 11]);
+    this.scene.setPose([0, 1, 2, 3].map((j) => point(this.sample, j)), new Float32Array(trail));
+    (this.el.slider as HTMLInputElement).value = String(this.sample);
+    this.el.time.textContent = `${t.toFixed(2)} s`;
+    const a = limb.anglesDeg.subarray(9 * this.sample, 9 * this.sample + 9);
+    this.el.readout.innerHTML = limb.jointNames
+      .map((j, k) => `<div><b>${j}</b> ${[0, 1, 2].map((m) => `${limb.angleNames[3 * k + m].replace(`${j}_`, '').replace(/_/g, ' ')} ${a[3 * k + m].toFixed(1)}°`).join(', ')}</div>`)
+      .join('');
+    document.body.dataset.limbSample = String(this.sample);
+    this.plot?.redraw(false, false);
+  }
+
+  private tick(last: number): void {
+    if (!this.playing || !this.result?.limb) return;
+    requestAnimationFrame((now) => {
+      const limb = this.result!.limb!;
+      const t = limb.tS[this.sample] + (now - last) / 1000;
+      let i = this.sample;
+      while (i + 1 < limb.tS.length && limb.tS[i + 1] <= t) i++;
+      if (i + 1 >= limb.tS.length) i = 0;
+      this.showSample(i);
+      this.tick(now);
+    });
+  }
+
+  private showGait(): void {
+    const g = this.result?.gait;
+    this.el.table.innerHTML = '';
+    if (!g || !this.feet) {
+      this.feet?.show({ moduleName: '', report: { strides: [], sagittal_axis_sensor: [0, 0, 1], activity: { active_time_s: 0, steps: 0, mean_intensity_m_s2: 0 } }, tS: new Float64Array(), pitchDeg: new Float32Array(), quatWxyz: new Float32Array(), upSensor: [0, 0, 1] });
+      return;
+    }
+    this.feet.show(g);
+    const f = (v: number | null, d = 2) => (v === null ? '–' : v.toFixed(d));
+    const rows = g.report.strides
+      .map((s, k) => `<tr><td>${k + 1}</td><td>${f(s.heel_strike_s)}</td><td>${f(s.foot_flat_s)}</td><td>${f(s.heel_off_s)}</td><td>${f(s.toe_off_s)}</td><td>${f(s.stride_time_s)}</td><td>${f(s.cadence_steps_min, 1)}</td><td>${f(s.stance_pct, 1)}</td><td>${f(s.swing_pct, 1)}</td><td>${f(s.pitch_heel_strike_deg, 1)}</td><td>${f(s.pitch_toe_off_deg, 1)}</td></tr>`)
+      .join('');
+    const a = g.report.activity;
+    this.el.table.innerHTML =
+      `<p class="muted">${g.moduleName}: ${g.report.strides.length} strides; active ${a.active_time_s.toFixed(0)} s, ${a.steps} steps, mean intensity ${a.mean_intensity_m_s2.toFixed(2)} m/s²; frames above every ${FRAME_STEP_S * 1000} ms from the first heel strike</p>` +
+      `<table class="gait-table"><thead><tr><th>#</th><th>heel strike s</th><th>foot flat s</th><th>heel off s</th><th>toe off s</th><th>stride s</th><th>cadence /min</th><th>stance %</th><th>swing %</th><th>pitch HS °</th><th>pitch TO °</th></tr></thead><tbody>${rows}</tbody></table>`;
+  }
+
+  private download(text: string | undefined, name: string): void {
+    if (!text) return this.status(`nothing to export as ${name} yet`, true);
+    const a = html('a', { href: URL.createObjectURL(new Blob([text], { type: 'text/plain' })), download: name }) as HTMLAnchorElement;
+    a.click();
+    setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+  }
+}
