@@ -58,6 +58,33 @@ describe('Limbs view in headless Chromium', () => {
     expect(app.consoleErrors).toEqual([]);
   });
 
+  it('refines the alignment from one flexion per joint, so a wrong facing direction does not matter', async () => {
+    const { page } = app;
+    const knee = async () => {
+      await page.$eval('#limb-time', (el) => {
+        (el as HTMLInputElement).value = '675';
+        el.dispatchEvent(new Event('input'));
+      });
+      const m = /knee flexion (-?\d+\.\d)°, adduction (-?\d+\.\d)°/.exec((await page.textContent('#limb-readout'))!)!;
+      return { flexion: Number(m[1]), adduction: Number(m[2]) };
+    };
+    // The subject faced 34.4°; tell the view 0°.
+    await page.fill('#limb-facing', '0');
+    await page.click('#limb-analyse');
+    await page.waitForSelector('body[data-limbs=limb]', { timeout: 90_000 });
+    const wrong = await knee();
+    expect(Math.abs(wrong.adduction)).toBeGreaterThan(10);
+    await page.fill('#limb-flexions', '3-6,6-9,9-12');
+    await page.click('#limb-analyse');
+    await page.waitForSelector('body[data-limbs=limb]', { timeout: 90_000 });
+    expect(await page.textContent('#limb-status')).toMatch(/flexion axes explain \d+ %/);
+    const refined = await knee();
+    expect(refined.flexion).toBeGreaterThan(55);
+    expect(refined.flexion).toBeLessThan(65);
+    expect(Math.abs(refined.adduction)).toBeLessThan(3);
+    await page.locator('.limb-main').screenshot({ path: join(SCREENSHOT_DIR, 'limbs-refined.png') });
+  });
+
   it('shows the gait table and the foot frames of a walk', async () => {
     const { page } = app;
     await page.setInputFiles('#limb-open', [join(dir, 'walk.csv')]);

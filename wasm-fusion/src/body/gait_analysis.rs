@@ -125,7 +125,9 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
             heel_strike_from_impact: this.impact,
         });
     }
-    let heel_strikes: Vec<f64> = swings.iter().map(|s| s.heel_strike_s).collect();
+    // Steps count only the heel strikes of counted strides (and the last one's end).
+    let mut heel_strikes: Vec<f64> = strides.iter().map(|s| s.heel_strike_s).collect();
+    heel_strikes.extend(strides.last().map(|s| s.next_heel_strike_s));
     let activity = motor_activity(series.t_s, &acc, &gyr, &heel_strikes, &ActivitySettings::default());
     Ok(GaitAnalysis { rate_hz, sagittal_axis_sensor: axis.axis_sensor, sagittal_share: axis.share, swings, strides, pitch_deg, activity })
 }

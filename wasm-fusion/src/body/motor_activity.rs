@@ -4,8 +4,8 @@
 //! Intensity is the mean absolute deviation of the accelerometer norm from gravity (m/s²), the
 //! usual raw-acceleration activity measure (an ENMO-like figure, here not truncated at zero);
 //! an epoch is active when its intensity exceeds `active_m_s2` or its mean angular rate exceeds
-//! `active_rad_s`. Steps: each heel strike of the measured foot counts for two steps (the other
-//! foot steps in between).
+//! `active_rad_s`. Steps: each heel strike of a counted stride of the measured foot counts for two
+//! steps (the other foot steps in between).
 
 use super::limb_simulation::GRAVITY_M_S2;
 

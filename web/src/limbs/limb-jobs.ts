@@ -28,7 +28,27 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
           options.limb, options.side, options.heightM, options.facingDeg, options.referenceFromS, options.referenceToS,
           t(a), q(a), t(b), q(b), t(c), q(c),
         );
-        const at = t(a);
+        if (options.flexionsS?.length) {
+          if (options.flexionsS.length !== 3) throw new Error('give a flexion window for each of the three joints (or none)');
+          const mods = [a, b, c];
+          const empty = new Float32Array();
+          result.axisQuality = options.flexionsS.map(([from, to], k) => {
+            const d = mods[k];
+            const p = k > 0 ? mods[k - 1] : -1;
+            return session!.refineWithFlexion(k, from, to, t(d), q(d), rec.gyrRadS(d), p >= 0 ? t(p) : new Float64Array(), p >= 0 ? q(p) : empty, p >= 0 ? rec.gyrRadS(p) : empty);
+          });
+        }
+        // Draw from the first time every module's filter has started (before, its output is a
+        // placeholder identity, flag not_initialised).
+        const notInitialised = 1 << wasm.flagNames().indexOf('not_initialised');
+        const started = (m: number) => {
+          const flags = rec.trackFlags(m, FILTER);
+          const k = flags.findIndex((f) => (f & notInitialised) === 0);
+          return k < 0 ? Infinity : t(m)[k];
+        };
+        const startS = Math.max(started(a), started(b), started(c));
+        const all = t(a);
+        const at = all.subarray(Math.max(0, all.findIndex((x) => x >= startS)));
         track = session.track(at, t(a), q(a), t(b), q(b), t(c), q(c));
         const limb = options.limb;
         result.limb = {
@@ -36,7 +56,6 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
           positionsM: track.jointPositionsM(),
           anglesDeg: track.anglesDeg(),
           angleNames: wasm.jointAngleNames(limb),
-          segmentNames: limb === 'upper' ? ['upper arm', 'forearm', 'hand'] : ['thigh', 'shank', 'foot'],
           jointNames: limb === 'upper' ? ['shoulder', 'elbow', 'wrist'] : ['hip', 'knee', 'ankle'],
           lengthsM: Array.from(session.lengthsM()),
         };
@@ -54,10 +73,7 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
   const foot = n >= 3 ? (options.limb === 'lower' ? options.modules[2] : -1) : n === 1 ? 0 : -1;
   if (foot >= 0) {
     try {
-      result.gait = gait(wasm, rec, foot, moduleNames[foot]);
-      const g = wasm.analyseGait(rec.tS(foot), rec.accMS2(foot), rec.gyrRadS(foot));
-      result.eventsCsv = g.eventsCsv();
-      g.free();
+      [result.gait, result.eventsCsv] = gait(wasm, rec, foot, moduleNames[foot]);
     } catch (e) {
       result.gaitError = (e as Error).message;
     }
@@ -65,7 +81,7 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
   return result;
 }
 
-function gait(wasm: LimbsModule, rec: RecordingJs, i: number, moduleName: string): GaitData {
+function gait(wasm: LimbsModule, rec: RecordingJs, i: number, moduleName: string): [GaitData, string] {
   const tS = rec.tS(i);
   const acc = rec.accMS2(i);
   const g = wasm.analyseGait(tS, acc, rec.gyrRadS(i));
@@ -80,7 +96,7 @@ function gait(wasm: LimbsModule, rec: RecordingJs, i: number, moduleName: string
         for (let c = 0; c < 3; c++) up[c] += acc[3 * k + c];
       }
     }
-    return { moduleName, report, tS, pitchDeg: g.pitchDeg(), quatWxyz: rec.trackQuaternions(i, FILTER), upSensor: up };
+    return [{ moduleName, report, tS, pitchDeg: g.pitchDeg(), quatWxyz: rec.trackQuaternions(i, FILTER), upSensor: up }, g.eventsCsv()];
   } finally {
     g.free();
   }

@@ -11,6 +11,9 @@ export interface LimbOptions {
   referenceToS: number;
   /** Module index (in the opened session) on each segment, proximal first. */
   modules: [number, number, number];
+  /** Optional flexion of each joint alone, s from the start (`[from, to]` per joint, or none):
+   * refines the alignment so the facing direction no longer matters (docs/body.md). */
+  flexionsS?: [number, number][];
 }
 
 export interface LimbData {
@@ -20,7 +23,6 @@ export interface LimbData {
   /** Nine joint angles per sample, degrees. */
   anglesDeg: Float32Array;
   angleNames: string[];
-  segmentNames: string[];
   jointNames: string[];
   lengthsM: number[];
 }
@@ -33,7 +35,7 @@ export interface GaitData {
   pitchDeg: Float32Array;
   /** The foot module's orientation (robust, sensor-to-ENU), 4 per sample. */
   quatWxyz: Float32Array;
-  /** Mean accelerometer over the foot-flat phases (the module's "up"), and its sagittal axis. */
+  /** Sum of the accelerometer over the foot-flat phases: the module's "up" (any length). */
   upSensor: number[];
 }
 
@@ -60,6 +62,8 @@ export interface LimbResult {
   moduleNames: string[];
   limb?: LimbData;
   limbError?: string;
+  /** Per refined segment, the share of its flexion explained by one axis (1 = a pure hinge). */
+  axisQuality?: number[];
   gait?: GaitData;
   gaitError?: string;
   /** Exports, built in the worker. */

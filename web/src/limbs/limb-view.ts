@@ -73,6 +73,7 @@ export class LimbView {
     this.el.facing = field('facing °', number('limb-facing', '0', '5'));
     this.el.refFrom = field('reference pose s', number('limb-ref-from', '0.5', '0.1'));
     this.el.refTo = field('to', number('limb-ref-to', '2.5', '0.1'));
+    this.el.flexions = field('flexions s', html('input', { id: 'limb-flexions', value: '', size: '14', placeholder: 'e.g. 3-6,6-9,9-12', title: 'optional: one window per joint where it alone flexed (refines the alignment; the facing direction then does not matter)' }));
     this.el.modules = field('modules', html('input', { id: 'limb-modules', value: '1,2,3', size: '6', title: 'module numbers on the three segments, proximal first' }));
     const open = html('label', { class: 'file-button' }, 'Open module logs… ');
     const input = html('input', { id: 'limb-open', type: 'file', multiple: '', hidden: '', accept: '.bin,.BIN,.csv,.gz,text/csv' }) as HTMLInputElement;
@@ -140,6 +141,11 @@ export class LimbView {
       referenceFromS: Number(v('refFrom')),
       referenceToS: Number(v('refTo')),
       modules: [modules[0] ?? 0, modules[1] ?? 1, modules[2] ?? 2],
+      flexionsS: v('flexions')
+        .split(',')
+        .map((w) => w.trim())
+        .filter(Boolean)
+        .map((w) => w.split('-').map(Number) as [number, number]),
     };
   }
 
@@ -157,6 +163,7 @@ export class LimbView {
     const r = this.result;
     const notes = [`modules: ${r.moduleNames.map((n, i) => `${i + 1} ${n}`).join(', ')}`];
     if (r.limbError) notes.push(`limb: ${r.limbError}`);
+    if (r.axisQuality) notes.push(`flexion axes explain ${r.axisQuality.map((q) => `${(100 * q).toFixed(0)} %`).join(', ')} of the rotation`);
     if (r.gaitError) notes.push(`gait: ${r.gaitError}`);
     if (!r.limb && !r.limbError) notes.push('limb: three modules are needed');
     this.status(notes.join(' · '), Boolean(r.limbError));
@@ -250,10 +257,11 @@ export class LimbView {
     const g = this.result?.gait;
     this.el.table.innerHTML = '';
     if (!g || !this.feet) {
+      this.el.feet.hidden = true;
       this.feet?.show({ moduleName: '', report: { strides: [], sagittal_axis_sensor: [0, 0, 1], activity: { active_time_s: 0, steps: 0, mean_intensity_m_s2: 0 } }, tS: new Float64Array(), pitchDeg: new Float32Array(), quatWxyz: new Float32Array(), upSensor: [0, 0, 1] });
       return;
     }
-    this.feet.show(g);
+    this.el.feet.hidden = this.feet.show(g) === 0;
     const f = (v: number | null, d = 2) => (v === null ? '–' : v.toFixed(d));
     const rows = g.report.strides
       .map((s, k) => `<tr><td>${k + 1}</td><td>${f(s.heel_strike_s)}</td><td>${f(s.foot_flat_s)}</td><td>${f(s.heel_off_s)}</td><td>${f(s.toe_off_s)}</td><td>${f(s.stride_time_s)}</td><td>${f(s.cadence_steps_min, 1)}</td><td>${f(s.stance_pct, 1)}</td><td>${f(s.swing_pct, 1)}</td><td>${f(s.pitch_heel_strike_deg, 1)}</td><td>${f(s.pitch_toe_off_deg, 1)}</td></tr>`)

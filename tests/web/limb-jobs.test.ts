@@ -1,0 +1,75 @@
+// The Limbs worker's work (limb-jobs.ts) on the real limbs package, in Node, with recordings
+// written by the crate's simulator (a three-module leg, a foot module walking).
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { beforeAll, describe, expect, it } from 'vitest';
+import * as limbs from '../../web/src/wasm-pkg-limbs/wasm_fusion.js';
+import { analyseSession } from '../../web/src/limbs/limb-jobs';
+import type { LimbOptions } from '../../web/src/limbs/limb-messages';
+
+limbs.initSync({ module: readFileSync(fileURLToPath(new URL('../../web/src/wasm-pkg-limbs/wasm_fusion_bg.wasm', import.meta.url))) });
+
+const dir = mkdtempSync(join(tmpdir(), 'limb-jobs-'));
+const LEG = ['1_thigh.csv', '2_shank.csv', '3_foot.csv'];
+const OPTIONS: LimbOptions = { limb: 'lower', side: 'right', heightM: 1.75, facingDeg: 34.4, referenceFromS: 0.5, referenceToS: 2.5, modules: [0, 1, 2] };
+
+function open(files: string[]) {
+  let rec: limbs.RecordingJs | undefined;
+  for (const f of files) {
+    const one = limbs.openRecording(readFileSync(join(dir, f)));
+    one.setFileName(f);
+    if (rec) rec.absorb(one);
+    else rec = one;
+  }
+  return rec!;
+}
+
+describe('limb jobs', () => {
+  beforeAll(() => {
+    const run = (...args: string[]) =>
+      execFileSync('cargo', ['run', '--quiet', '--release', '--manifest-path', 'wasm-fusion/Cargo.toml', '--bin', 'body_accuracy', '--', ...args], { stdio: 'ignore' });
+    run('--limb-csv', dir, 'lower');
+    run('--walk-csv', join(dir, 'walk.csv'), '100', 'normal');
+  }, 120_000);
+
+  it('turns three module files into joint angles and positions', () => {
+    const rec = open(LEG);
+    const r = analyseSession(limbs, rec, OPTIONS);
+    rec.free();
+    expect(r.limbError).toBeUndefined();
+    const limb = r.limb!;
+    const n = limb.tS.length;
+    expect(limb.anglesDeg.length).toBe(9 * n);
+    expect(limb.positionsM.length).toBe(12 * n);
+    expect(limb.angleNames[3]).toBe('knee_flexion');
+    // The simulator flexes the knee by 60° at 6.75 s (its protocol's knee flexion).
+    const i = limb.tS.findIndex((t) => t >= 6.75);
+    expect(limb.anglesDeg[9 * i + 3]).toBeGreaterThan(55);
+    expect(limb.anglesDeg[9 * i + 3]).toBeLessThan(65);
+    // The hip stays where it is; the foot's end is one leg length from it in the reference pose.
+    const j = limb.tS.findIndex((t) => t >= 1.5);
+    const p = limb.positionsM.subarray(12 * j, 12 * j + 12);
+    expect(p[1]).toBeCloseTo(0.53 * 1.75, 5);
+    expect(p[7]).toBeCloseTo(0.039 * 1.75, 1);
+    expect(r.bvh).toMatch(/^HIERARCHY\nROOT hip/);
+    expect(r.anglesCsv!.split('\n')[0]).toBe(`t_s,${limb.angleNames.map((a) => `${a}_deg`).join(',')}`);
+    // The foot module here swings but does not walk: no strides.
+    expect(r.gait?.report.strides.length ?? 0).toBe(0);
+  });
+
+  it('reports bad module choices and gives gait from a single foot module', () => {
+    const rec = open(LEG);
+    expect(analyseSession(limbs, rec, { ...OPTIONS, modules: [0, 0, 1] }).limbError).toMatch(/three different modules/);
+    expect(analyseSession(limbs, rec, { ...OPTIONS, flexionsS: [[3, 6]] }).limbError).toMatch(/each of the three joints/);
+    rec.free();
+    const walk = open(['walk.csv']);
+    const r = analyseSession(limbs, walk, OPTIONS);
+    walk.free();
+    expect(r.limb).toBeUndefined();
+    expect(r.gait!.report.strides.length).toBe(20);
+    expect(r.eventsCsv!.trim().split('\n').length).toBe(21);
+  });
+});
