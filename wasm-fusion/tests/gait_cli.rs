@@ -47,14 +47,32 @@ fn gait_cli_finds_the_strides_of_a_generated_walk() {
 
 #[test]
 fn gait_cli_two_feet() {
+    // The right foot: the same walk half a stride later (a perfectly symmetric gait).
     let left = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 5));
-    let right = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 6));
-    let (l, r) = (temp_file("left.csv", &left.to_csv()), temp_file("right.csv", &right.to_csv()));
+    let half_stride_s = 0.5 * left.strides[0].stride_time();
+    let shifted: String = left
+        .to_csv()
+        .lines()
+        .enumerate()
+        .map(|(i, line)| match (i, line.split_once(',')) {
+            (0, _) | (_, None) => format!("{line}\n"),
+            (_, Some((t, rest))) => format!("{:.6},{rest}\n", t.parse::<f64>().unwrap() + half_stride_s),
+        })
+        .collect();
+    let (l, r) = (temp_file("left.csv", &left.to_csv()), temp_file("right.csv", &shifted));
     let out = Command::new(env!("CARGO_BIN_EXE_gait")).arg("--left").arg(&l).arg("--right").arg(&r).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["left"]["strides"].as_array().unwrap().len(), 20);
-    assert!(json["bilateral"]["steps"].is_array());
+    assert_eq!(json["right"]["strides"].as_array().unwrap().len(), 20);
+    let b = &json["bilateral"];
+    let steps = b["steps"].as_array().unwrap();
+    assert!(steps.len() >= 40, "{} steps", steps.len());
+    assert!(steps.windows(2).all(|w| w[0]["foot"] != w[1]["foot"]), "the feet alternate");
+    assert!(b["step_time_asymmetry_pct"].as_f64().unwrap() < 10.0, "{b}");
+    // Stance ≈ 61 %: both feet are on the ground for about 2 × 11 % of each stride.
+    let ds = b["double_support_pct"]["left"].as_f64().unwrap();
+    assert!(ds > 12.0 && ds < 32.0, "double support {ds} %");
 }
 
 #[test]
@@ -75,6 +93,9 @@ fn gait_cli_explains_bad_input() {
         assert!(stderr.contains(expected), "{name}: '{stderr}' should contain '{expected}'");
     }
     let (code, _, stderr) = run(&[]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("usage"));
+    let (code, _, stderr) = run(&[std::path::Path::new("--toe-walking")]);
     assert_eq!(code, 2);
     assert!(stderr.contains("usage"));
 }

@@ -1,5 +1,6 @@
 //! `npm run gait -- FILE.csv` — gait events and stride metrics of one foot module, JSON on
-//! stdout; `npm run gait -- --left LEFT.csv --right RIGHT.csv` — both feet (one time base).
+//! stdout; `npm run gait -- --left LEFT.csv --right RIGHT.csv` — both feet (one time base);
+//! `--toe-walking` first counts strides without heel-first contact too.
 //!
 //! CSV header `t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z` (s, m/s², rad/s; columns found by name,
 //! others ignored), any mounting of the module on the foot, any rate ≥ 50 Hz. On input that
@@ -14,8 +15,9 @@ use wasm_fusion::calibration::json::Json;
 use wasm_fusion::log::broad_csv;
 
 const USAGE: &str = "usage:
-  gait FILE.csv                        one foot module
-  gait --left LEFT.csv --right RIGHT.csv   both feet, one time base
+  gait [--toe-walking] FILE.csv                          one foot module
+  gait [--toe-walking] --left LEFT.csv --right RIGHT.csv both feet, one time base
+  --toe-walking: count strides whose foot does not land toes up and leave toes down
 CSV header: t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z (s, m/s², rad/s), rate ≥ 50 Hz";
 
 fn fail(code: i32, msg: &str) -> ! {
@@ -24,7 +26,7 @@ fn fail(code: i32, msg: &str) -> ! {
 }
 
 /// Read and analyse one file; every problem becomes a message naming the file.
-fn analyse_file(path: &Path) -> Result<GaitAnalysis, String> {
+fn analyse_file(path: &Path, settings: &GaitEventSettings) -> Result<GaitAnalysis, String> {
     let name = path.display();
     let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
     let rec = broad_csv::parse(&text).map_err(|e| format!("{name}: {e}"))?;
@@ -44,15 +46,20 @@ fn analyse_file(path: &Path) -> Result<GaitAnalysis, String> {
     }
     let series = rec.series();
     let series = wasm_fusion::filters::SampleSeries { mag_ut: &[], ..series };
-    analyse_gait(&series, &GaitEventSettings::default()).map_err(|e| format!("{name}: {e}"))
+    analyse_gait(&series, settings).map_err(|e| format!("{name}: {e}"))
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let toe_walking = args.first().map(String::as_str) == Some("--toe-walking");
+    if toe_walking {
+        args.remove(0);
+    }
+    let settings = GaitEventSettings { heel_first_contact: !toe_walking, ..Default::default() };
     let report = match args.as_slice() {
-        [file] if !file.starts_with("--") => analyse_file(Path::new(file)).map(|a| a.to_json()),
-        [a, left, b, right] if a == "--left" && b == "--right" => analyse_file(Path::new(left)).and_then(|l| {
-            let r = analyse_file(Path::new(right))?;
+        [file] if !file.starts_with("--") => analyse_file(Path::new(file), &settings).map(|a| a.to_json()),
+        [a, left, b, right] if a == "--left" && b == "--right" => analyse_file(Path::new(left), &settings).and_then(|l| {
+            let r = analyse_file(Path::new(right), &settings)?;
             Ok(Json::Obj(vec![
                 ("bilateral".into(), combine_feet(&l.strides, &r.strides).to_json()),
                 ("left".into(), l.to_json()),

@@ -133,6 +133,9 @@ mod tests {
         let found = analyse_gait(&series, &GaitEventSettings::default()).unwrap();
         assert!(!found.swings.is_empty(), "the leg swings look like swings");
         assert_eq!(found.strides.len(), 0, "{:?}", found.strides);
+        // Without the heel-first rule (toe walking allowed) they would count.
+        let any = analyse_gait(&series, &GaitEventSettings { heel_first_contact: false, ..Default::default() }).unwrap();
+        assert!(!any.strides.is_empty());
     }
 
     #[test]

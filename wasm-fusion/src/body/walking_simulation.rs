@@ -84,6 +84,12 @@ pub struct TrueStride {
     pub pitch_toe_off_deg: f64,
 }
 
+impl TrueStride {
+    pub fn stride_time(&self) -> f64 {
+        self.next_heel_strike_s - self.heel_strike_s
+    }
+}
+
 pub struct SimulatedWalk {
     pub t_s: Vec<f64>,
     pub acc_m_s2: Vec<f32>,
