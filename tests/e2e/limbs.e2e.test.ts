@@ -1,5 +1,5 @@
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
@@ -96,6 +96,25 @@ describe('Limbs view in headless Chromium', () => {
     const csv = readFileSync(await download.path(), 'utf8').trim().split('\n');
     expect(csv[0]).toMatch(/^heel_strike_s,foot_flat_s/);
     expect(csv.length).toBe(21);
+    expect(app.consoleErrors).toEqual([]);
+  });
+
+  it('combines two foot modules into left and right', async () => {
+    const { page } = app;
+    // The right foot: the same walk with its first 0.54 s (half a stride) cut off. The app aligns a
+    // session's files at their first samples (separate module clocks), so its steps come half a
+    // stride before the left foot's: a perfectly symmetric gait.
+    const lines = readFileSync(join(dir, 'walk.csv'), 'utf8').trim().split('\n');
+    const shifted = [lines[0], ...lines.slice(1).filter((l) => Number(l.slice(0, l.indexOf(','))) >= 0.54)];
+    writeFileSync(join(dir, 'walk_right.csv'), shifted.join('\n') + '\n');
+    await page.setInputFiles('#limb-open', [join(dir, 'walk.csv'), join(dir, 'walk_right.csv')]);
+    await page.waitForSelector('#limb-bilateral', { timeout: 90_000 });
+    const text = (await page.textContent('#limb-bilateral'))!;
+    expect(text).toMatch(/both feet: 4\d steps/);
+    const asymmetry = Number(/asymmetry (\d+\.\d) %/.exec(text)![1]);
+    expect(asymmetry).toBeLessThan(10);
+    expect(text).toContain('right foot: 20 strides');
+    await page.locator('#limb-gait').screenshot({ path: join(SCREENSHOT_DIR, 'limbs-two-feet.png') });
     expect(app.consoleErrors).toEqual([]);
   });
 });

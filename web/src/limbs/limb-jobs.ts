@@ -1,7 +1,7 @@
 // What the Limbs worker does, as plain functions over the loaded limbs package (the app's package
 // plus the body API), so the same code runs in the worker and in Node tests.
 import type * as Limbs from '../wasm-pkg-limbs/wasm_fusion.js';
-import type { GaitData, GaitReport, LimbOptions, LimbResult } from './limb-messages';
+import type { BilateralReport, GaitData, GaitReport, LimbOptions, LimbResult } from './limb-messages';
 
 type LimbsModule = typeof Limbs;
 type RecordingJs = Limbs.RecordingJs;
@@ -68,6 +68,21 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
         session?.free();
       }
     }
+  }
+  // Two modules: the left and the right foot (in that order), one time base.
+  if (n === 2) {
+    const [left, right] = [wasm.analyseGait(t(0), rec.accMS2(0), rec.gyrRadS(0)), wasm.analyseGait(t(1), rec.accMS2(1), rec.gyrRadS(1))];
+    try {
+      result.bilateral = JSON.parse(wasm.combineFeetJson(left, right)) as BilateralReport;
+      [result.gait, result.eventsCsv] = gait(wasm, rec, 0, `left: ${moduleNames[0]}`);
+      [result.rightGait] = gait(wasm, rec, 1, `right: ${moduleNames[1]}`);
+    } catch (e) {
+      result.gaitError = (e as Error).message;
+    } finally {
+      left.free();
+      right.free();
+    }
+    return result;
   }
   // Gait from the foot module of a lower limb, or from a single module.
   const foot = n >= 3 ? (options.limb === 'lower' ? options.modules[2] : -1) : n === 1 ? 0 : -1;

@@ -58,8 +58,20 @@ export interface GaitReport {
   activity: { active_time_s: number; steps: number; mean_intensity_m_s2: number };
 }
 
+/** Both feet (`combineFeetJson`), when a session has exactly two modules: left first. */
+export interface BilateralReport {
+  steps: { foot: 'left' | 'right'; heel_strike_s: number; step_time_s: number }[];
+  /** null where no figure could be computed (e.g. the feet never alternate). */
+  mean_step_time_s: { left: number | null; right: number | null };
+  step_time_asymmetry_pct: number | null;
+  double_support_pct: { left: number | null; right: number | null };
+}
+
 export interface LimbResult {
   moduleNames: string[];
+  /** The second foot of a two-module session, and both together. */
+  rightGait?: GaitData;
+  bilateral?: BilateralReport;
   limb?: LimbData;
   limbError?: string;
   /** Per refined segment, the share of its flexion explained by one axis (1 = a pure hinge). */

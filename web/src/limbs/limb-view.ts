@@ -167,8 +167,13 @@ export class LimbView {
     if (r.gaitError) notes.push(`gait: ${r.gaitError}`);
     if (!r.limb && !r.limbError) notes.push('limb: three modules are needed');
     this.status(notes.join(' · '), Boolean(r.limbError));
-    this.showLimb();
-    this.showGait();
+    try {
+      this.showLimb();
+      this.showGait();
+    } catch (e) {
+      document.body.dataset.limbs = 'error';
+      return this.status(`could not show the result: ${(e as Error).message}`, true);
+    }
     document.body.dataset.limbs = r.limb ? 'limb' : r.gait ? 'gait' : 'none';
   }
 
@@ -267,7 +272,14 @@ export class LimbView {
       .map((s, k) => `<tr><td>${k + 1}</td><td>${f(s.heel_strike_s)}</td><td>${f(s.foot_flat_s)}</td><td>${f(s.heel_off_s)}</td><td>${f(s.toe_off_s)}</td><td>${f(s.stride_time_s)}</td><td>${f(s.cadence_steps_min, 1)}</td><td>${f(s.stance_pct, 1)}</td><td>${f(s.swing_pct, 1)}</td><td>${f(s.pitch_heel_strike_deg, 1)}</td><td>${f(s.pitch_toe_off_deg, 1)}</td></tr>`)
       .join('');
     const a = g.report.activity;
+    const b = this.result?.bilateral;
+    // JSON carries a figure that could not be computed (no alternating steps) as null.
+    const n = (v: number | null, d: number) => (v === null || !Number.isFinite(v) ? '–' : v.toFixed(d));
+    const both = b
+      ? `<p id="limb-bilateral">both feet: ${b.steps.length} steps; step time left ${n(b.mean_step_time_s.left, 2)} s, right ${n(b.mean_step_time_s.right, 2)} s (asymmetry ${n(b.step_time_asymmetry_pct, 1)} %); double support ${n(b.double_support_pct.left, 1)} % / ${n(b.double_support_pct.right, 1)} % of the left / right strides${this.result?.rightGait ? `; right foot: ${this.result.rightGait.report.strides.length} strides` : ''}</p>`
+      : '';
     this.el.table.innerHTML =
+      both +
       `<p class="muted">${g.moduleName}: ${g.report.strides.length} strides; active ${a.active_time_s.toFixed(0)} s, ${a.steps} steps, mean intensity ${a.mean_intensity_m_s2.toFixed(2)} m/s²; frames above every ${FRAME_STEP_S * 1000} ms from the first heel strike</p>` +
       `<table class="gait-table"><thead><tr><th>#</th><th>heel strike s</th><th>foot flat s</th><th>heel off s</th><th>toe off s</th><th>stride s</th><th>cadence /min</th><th>stance %</th><th>swing %</th><th>pitch HS °</th><th>pitch TO °</th></tr></thead><tbody>${rows}</tbody></table>`;
   }
