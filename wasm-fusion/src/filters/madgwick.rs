@@ -70,7 +70,9 @@ impl Madgwick {
         self.initialised
     }
 
-    /// Normalised gradient of the objective function (`∇f / |∇f|`), or `None` when it vanishes.
+    /// Normalised gradient of the objective function (`∇f / |∇f|`), or `None` when it vanishes:
+    /// the published equations evaluated as written. [`Madgwick::step_fast`] is the form the
+    /// filter runs; this one is its reference (the tests check that both agree).
     #[inline(always)]
     fn gradient(&self, q: [f64; 4], acc: [f64; 3], mag: Option<[f64; 3]>) -> Option<[f64; 4]> {
         let [q0, q1, q2, q3] = q;
@@ -111,6 +113,158 @@ impl Madgwick {
         let n = 1.0 / n2.sqrt();
         Some([s0 * n, s1 * n, s2 * n, s3 * n])
     }
+
+    /// One step of the published equations as written (eqs. 11, 42–44): `q̇ = q̇_ω − β ∇f/|∇f|`,
+    /// `q ← (q + q̇ dt) / |q + q̇ dt|`. Returns the new orientation (`None`: keep the old one)
+    /// and the normalised gradient when the correction was applied.
+    #[inline(always)]
+    fn step_published(&self, q: [f64; 4], g: [f64; 3], acc: Option<[f64; 3]>, mag: Option<[f64; 3]>, dt: f64) -> Step {
+        let [q0, q1, q2, q3] = q;
+        let [gx, gy, gz] = g;
+        // Rate of change from the gyroscope, q̇_ω = ½ q ⊗ [0 ω] (eq. 11).
+        let mut d0 = 0.5 * (-q1 * gx - q2 * gy - q3 * gz);
+        let mut d1 = 0.5 * (q0 * gx + q2 * gz - q3 * gy);
+        let mut d2 = 0.5 * (q0 * gy - q1 * gz + q3 * gx);
+        let mut d3 = 0.5 * (q0 * gz + q1 * gy - q2 * gx);
+        let s = acc.and_then(|acc| self.gradient(q, acc, mag));
+        if let Some(s) = s {
+            let beta = self.settings.beta;
+            d0 -= beta * s[0];
+            d1 -= beta * s[1];
+            d2 -= beta * s[2];
+            d3 -= beta * s[3];
+        }
+        let (n0, n1, n2, n3) = (q0 + d0 * dt, q1 + d1 * dt, q2 + d2 * dt, q3 + d3 * dt);
+        let norm2 = n0 * n0 + n1 * n1 + n2 * n2 + n3 * n3;
+        let q = (norm2.is_finite() && norm2 > 1e-30).then(|| {
+            let n = 1.0 / norm2.sqrt();
+            [n0 * n, n1 * n, n2 * n, n3 * n]
+        });
+        Step { q, s_unit: s }
+    }
+
+    /// The same step as [`Madgwick::step_published`], rearranged so that fewer operations lie on
+    /// the chain from one sample's `q` to the next (that chain, not the operation count, sets
+    /// the speed). Exact in exact arithmetic; rounding differs at the 1e-16 level.
+    ///
+    /// * **Gradient as a polynomial in `bx`.** Write `f_b = bx·A + E` with `E = bz·B − m` (eq. 29:
+    ///   `A = (1 − 2q₂² − 2q₃², 2(q₁q₂ − q₀q₃), 2(q₀q₂ + q₁q₃))`, `B = (2(q₁q₃ − q₀q₂),
+    ///   2(q₀q₁ + q₂q₃), 1 − 2q₁² − 2q₂²)`) and each row of `J_bᵀ` as `bx·Uᵢ + Wᵢ` (eq. 30, `Wᵢ`
+    ///   holds the `bz` terms). Then `sᵢ = gᵢ + bx²(Uᵢ·A) + (Wᵢ·E) + bx(Uᵢ·E + Wᵢ·A)`, i.e.
+    ///   `s = P + bx·Q` with `P = g + W·E + bx²·(U·A)` and `Q = U·E + W·A`. `bx² = hx² + hy²`
+    ///   (times the reference scale²) is known before the square root, so `P`, `Q`, `|P|²`,
+    ///   `|Q|²` and `P·Q` are computed while `√` runs, and
+    ///   `|s|² = |P|² + bx²|Q|² + 2bx(P·Q)` is one multiply-add after `bx`.
+    /// * **Final norm from the gradient's.** With `a = q + q̇_ω dt` (depends on `q` and `ω` only),
+    ///   the published update is `q' = a − β dt s/r`, `r = |s|`. Scaled by `r > 0`:
+    ///   `q'·r = a·r − β dt·s` and `|q'·r|² = r²(|a|² + β²dt²) − 2 β dt·r (a·s)`, with
+    ///   `a·s = a·P + bx (a·Q)`. So the new orientation `(a·r − β dt s)/|q'·r|` needs, after `r`,
+    ///   one multiply-add, one `√` and one division: no 4-term dot product of the updated
+    ///   quaternion, and no separate `1/r`.
+    ///
+    /// The thresholds are those of the published form: `|s|² > 1e-30` for a usable gradient,
+    /// `|q'|² = |q'·r|²/r² > 1e-30` for a usable update.
+    #[inline(always)]
+    fn step_fast(&self, q: [f64; 4], g: [f64; 3], acc: Option<[f64; 3]>, mag: Option<[f64; 3]>, dt: f64) -> Step {
+        let [q0, q1, q2, q3] = q;
+        let [gx, gy, gz] = g;
+        // a = q + q̇_ω dt, q̇_ω = ½ q ⊗ [0 ω] (eq. 11).
+        let hdt = 0.5 * dt;
+        let (ox, oy, oz) = (gx * hdt, gy * hdt, gz * hdt);
+        let a = [
+            q0 - q1 * ox - q2 * oy - q3 * oz,
+            q1 + q0 * ox + q2 * oz - q3 * oy,
+            q2 + q0 * oy - q1 * oz + q3 * ox,
+            q3 + q0 * oz + q1 * oy - q2 * ox,
+        ];
+        let a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + a[3] * a[3];
+        let Some(acc) = acc else {
+            return Step { q: normalised(a, a2), s_unit: None };
+        };
+        let an = inv_norm(acc);
+        let (ax, ay, az) = (acc[0] * an, acc[1] * an, acc[2] * an);
+        // Gravity part, as in the published form (eqs. 25–26).
+        let fg0 = 2.0 * (q1 * q3 - q0 * q2) - ax;
+        let fg1 = 2.0 * (q0 * q1 + q2 * q3) - ay;
+        let fg2 = 2.0 * (0.5 - q1 * q1 - q2 * q2) - az;
+        let g0 = -2.0 * q2 * fg0 + 2.0 * q1 * fg1;
+        let g1 = 2.0 * q3 * fg0 + 2.0 * q0 * fg1 - 4.0 * q1 * fg2;
+        let g2 = -2.0 * q0 * fg0 + 2.0 * q3 * fg1 - 4.0 * q2 * fg2;
+        let g3 = 2.0 * q1 * fg0 + 2.0 * q2 * fg1;
+        // s = P + bx·Q; IMU-only: P = g, bx = 0.
+        let (p, qv, bx, bx2) = match mag {
+            None => ([g0, g1, g2, g3], [0.0; 4], 0.0, 0.0),
+            Some(m) => {
+                let mn = inv_norm(m);
+                let (mx, my, mz) = (m[0] * mn, m[1] * mn, m[2] * mn);
+                // h = q ⊗ m ⊗ q* (eq. 45) and b = [bx 0 bz] (eq. 46), with the reference scale
+                // applied to m (off the chain from q) rather than to h.
+                let scale = if self.settings.legacy_half_field_reference { 0.5 } else { 1.0 };
+                let (sx, sy, sz) = (mx * scale, my * scale, mz * scale);
+                let bx2 = {
+                    let hx = sx * (1.0 - 2.0 * (q2 * q2 + q3 * q3)) + sy * 2.0 * (q1 * q2 - q0 * q3) + sz * 2.0 * (q1 * q3 + q0 * q2);
+                    let hy = sx * 2.0 * (q1 * q2 + q0 * q3) + sy * (1.0 - 2.0 * (q1 * q1 + q3 * q3)) + sz * 2.0 * (q2 * q3 - q0 * q1);
+                    hx * hx + hy * hy
+                };
+                let bz = sx * 2.0 * (q1 * q3 - q0 * q2) + sy * 2.0 * (q2 * q3 + q0 * q1) + sz * (1.0 - 2.0 * (q1 * q1 + q2 * q2));
+                let bx = bx2.sqrt();
+                // f_b = bx·A + E (eq. 29).
+                let aa = [2.0 * (0.5 - q2 * q2 - q3 * q3), 2.0 * (q1 * q2 - q0 * q3), 2.0 * (q0 * q2 + q1 * q3)];
+                let e = [2.0 * bz * (q1 * q3 - q0 * q2) - mx, 2.0 * bz * (q0 * q1 + q2 * q3) - my, 2.0 * bz * (0.5 - q1 * q1 - q2 * q2) - mz];
+                // Rows of J_bᵀ (eq. 30) are bx·Uᵢ + Wᵢ; with Uᵢ = 2Ũᵢ and Wᵢ = 2bz·W̃ᵢ:
+                // Ũ = [0 −q₃ q₂; 0 q₂ q₃; −2q₂ q₁ q₀; −2q₃ −q₀ q₁],
+                // W̃ = [−q₂ q₁ 0; q₃ q₀ −2q₁; −q₀ q₃ −2q₂; q₁ q₂ 0].
+                // P = g + 2bz(W̃·E) + 2bx²(Ũ·A), Q = 2(Ũ·E) + 2bz(W̃·A).
+                let ua = |x: [f64; 3]| [-q3 * x[1] + q2 * x[2], q2 * x[1] + q3 * x[2], -2.0 * q2 * x[0] + q1 * x[1] + q0 * x[2], -2.0 * q3 * x[0] - q0 * x[1] + q1 * x[2]];
+                let wa = |x: [f64; 3]| [-q2 * x[0] + q1 * x[1], q3 * x[0] + q0 * x[1] - 2.0 * q1 * x[2], -q0 * x[0] + q3 * x[1] - 2.0 * q2 * x[2], q1 * x[0] + q2 * x[1]];
+                let (u_a, u_e, w_a, w_e) = (ua(aa), ua(e), wa(aa), wa(e));
+                let (bz2, bx2_2) = (2.0 * bz, 2.0 * bx2);
+                let gg = [g0, g1, g2, g3];
+                let p: [f64; 4] = std::array::from_fn(|i| gg[i] + bz2 * w_e[i] + bx2_2 * u_a[i]);
+                let qv: [f64; 4] = std::array::from_fn(|i| 2.0 * u_e[i] + bz2 * w_a[i]);
+                (p, qv, bx, bx2)
+            }
+        };
+        let dot4 = |x: [f64; 4], y: [f64; 4]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3];
+        // (Grouped so that only one multiply-add follows each square root.)
+        let s2 = (dot4(p, p) + bx2 * dot4(qv, qv)) + bx * (2.0 * dot4(p, qv));
+        if !(s2 > 1e-30 && s2.is_finite()) {
+            return Step { q: normalised(a, a2), s_unit: None };
+        }
+        let s: [f64; 4] = std::array::from_fn(|i| p[i] + bx * qv[i]);
+        let a_s = dot4(a, p) + bx * dot4(a, qv);
+        let bdt = self.settings.beta * dt;
+        let r = s2.sqrt();
+        let d2 = s2 * (a2 + bdt * bdt) - r * (2.0 * bdt * a_s);
+        let q = (d2.is_finite() && d2 > 1e-30 * s2).then(|| {
+            let n = 1.0 / d2.sqrt();
+            std::array::from_fn(|i| (a[i] * r - bdt * s[i]) * n)
+        });
+        // The normalised gradient only feeds the bias drift compensation.
+        let s_unit = (self.settings.zeta > 0.0).then(|| {
+            let n = 1.0 / r;
+            s.map(|v| v * n)
+        });
+        Step { q, s_unit }
+    }
+}
+
+/// One filter step's result.
+struct Step {
+    /// The new orientation; `None`: hold the old one.
+    q: Option<[f64; 4]>,
+    /// The normalised gradient, when the correction was applied (the fast form gives it only
+    /// when the bias drift compensation needs it).
+    s_unit: Option<[f64; 4]>,
+}
+
+/// `v / |v|` given `|v|²`, or `None` when that is not usable (the published form's test).
+#[inline(always)]
+fn normalised(v: [f64; 4], norm2: f64) -> Option<[f64; 4]> {
+    (norm2.is_finite() && norm2 > 1e-30).then(|| {
+        let n = 1.0 / norm2.sqrt();
+        v.map(|x| x * n)
+    })
 }
 
 #[inline(always)]
@@ -118,8 +272,11 @@ fn inv_norm(v: [f64; 3]) -> f64 {
     1.0 / (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-impl OrientationFilter for Madgwick {
-    fn update(&mut self, sample: &MargSample) -> u16 {
+impl Madgwick {
+    /// One sample, with the fast (`FAST = true`, what [`OrientationFilter::update`] runs) or
+    /// the published form of the step (the tests' reference).
+    #[inline(always)]
+    fn update_with<const FAST: bool>(&mut self, sample: &MargSample) -> u16 {
         let c = self.guard.check(sample);
         let mag = if self.settings.use_magnetometer { c.mag_ut } else { None };
         let mut f = c.flags | if mag.is_none() { flags::MAG_UNUSED } else { 0 };
@@ -134,45 +291,36 @@ impl OrientationFilter for Madgwick {
             return f;
         };
         let q = self.q;
-        let [q0, q1, q2, q3] = q;
-        let (gx, gy, gz) = (gyr[0] - self.bias_rad_s[0], gyr[1] - self.bias_rad_s[1], gyr[2] - self.bias_rad_s[2]);
-        // Rate of change from the gyroscope, q̇_ω = ½ q ⊗ [0 ω] (eq. 11).
-        let mut d0 = 0.5 * (-q1 * gx - q2 * gy - q3 * gz);
-        let mut d1 = 0.5 * (q0 * gx + q2 * gz - q3 * gy);
-        let mut d2 = 0.5 * (q0 * gy - q1 * gz + q3 * gx);
-        let mut d3 = 0.5 * (q0 * gz + q1 * gy - q2 * gx);
-        match c.acc_m_s2.and_then(|acc| self.gradient(q, acc, mag)) {
-            Some(s) => {
-                let beta = self.settings.beta;
-                d0 -= beta * s[0];
-                d1 -= beta * s[1];
-                d2 -= beta * s[2];
-                d3 -= beta * s[3];
-                if self.settings.zeta > 0.0 {
-                    // Gyroscope bias drift compensation (eqs. 47–48): ω_ε = 2 q* ⊗ q̇_ε.
-                    let we = [
-                        2.0 * (q0 * s[1] - q1 * s[0] - q2 * s[3] + q3 * s[2]),
-                        2.0 * (q0 * s[2] + q1 * s[3] - q2 * s[0] - q3 * s[1]),
-                        2.0 * (q0 * s[3] - q1 * s[2] + q2 * s[1] - q3 * s[0]),
-                    ];
-                    for k in 0..3 {
-                        self.bias_rad_s[k] += self.settings.zeta * we[k] * dt;
-                    }
-                }
-            }
-            None => {
-                if c.acc_m_s2.is_none() {
-                    f |= flags::ACC_INVALID;
+        let g = [gyr[0] - self.bias_rad_s[0], gyr[1] - self.bias_rad_s[1], gyr[2] - self.bias_rad_s[2]];
+        let step = if FAST { self.step_fast(q, g, c.acc_m_s2, mag, dt) } else { self.step_published(q, g, c.acc_m_s2, mag, dt) };
+        if c.acc_m_s2.is_none() {
+            f |= flags::ACC_INVALID;
+        }
+        if self.settings.zeta > 0.0 {
+            if let Some(s) = step.s_unit {
+                let [q0, q1, q2, q3] = q;
+                // Gyroscope bias drift compensation (eqs. 47–48): ω_ε = 2 q* ⊗ q̇_ε.
+                let we = [
+                    2.0 * (q0 * s[1] - q1 * s[0] - q2 * s[3] + q3 * s[2]),
+                    2.0 * (q0 * s[2] + q1 * s[3] - q2 * s[0] - q3 * s[1]),
+                    2.0 * (q0 * s[3] - q1 * s[2] + q2 * s[1] - q3 * s[0]),
+                ];
+                for k in 0..3 {
+                    self.bias_rad_s[k] += self.settings.zeta * we[k] * dt;
                 }
             }
         }
-        let (n0, n1, n2, n3) = (q0 + d0 * dt, q1 + d1 * dt, q2 + d2 * dt, q3 + d3 * dt);
-        let norm2 = n0 * n0 + n1 * n1 + n2 * n2 + n3 * n3;
-        if norm2.is_finite() && norm2 > 1e-30 {
-            let n = 1.0 / norm2.sqrt();
-            self.q = [n0 * n, n1 * n, n2 * n, n3 * n];
+        if let Some(q) = step.q {
+            self.q = q;
         }
         f
+    }
+}
+
+impl OrientationFilter for Madgwick {
+    #[inline(never)]
+    fn update(&mut self, sample: &MargSample) -> u16 {
+        self.update_with::<true>(sample)
     }
 
     fn orientation(&self) -> Orientation {
@@ -296,6 +444,90 @@ mod tests {
         let est = f.bias_estimate().unwrap().bias_rad_s;
         for k in 0..3 {
             assert!((est[k] - bias[k]).abs() < 0.003, "axis {k}: {est:?}");
+        }
+    }
+
+    /// Small deterministic generator for the equivalence test (no dependency).
+    struct Lcg(u64);
+    impl Lcg {
+        fn uniform(&mut self) -> f64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.uniform()
+        }
+        fn vec3(&mut self, r: f64) -> [f64; 3] {
+            [self.range(-r, r), self.range(-r, r), self.range(-r, r)]
+        }
+    }
+
+    #[test]
+    fn fast_step_equals_the_published_equations() {
+        // Random states and samples, every variant: MARG, IMU-only, the legacy half-field
+        // reference, bias drift compensation, missing accelerometer or magnetometer samples.
+        let mut rng = Lcg(0x5eed);
+        let mut compared = 0;
+        for trial in 0..20_000 {
+            let settings = MadgwickSettings {
+                beta: rng.range(0.01, 2.0),
+                zeta: if trial % 3 == 0 { rng.range(0.0, 0.1) } else { 0.0 },
+                use_magnetometer: trial % 4 != 1,
+                legacy_half_field_reference: trial % 5 == 2,
+                ..Default::default()
+            };
+            let mut f = Madgwick::new(settings);
+            let q = [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)];
+            let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+            f.q = q.map(|v| v / n);
+            f.bias_rad_s = if settings.zeta > 0.0 { rng.vec3(0.05) } else { [0.0; 3] };
+            f.initialised = true;
+            let dt = rng.range(1e-4, 0.1);
+            f.update(&MargSample { t_s: 0.0, acc_m_s2: [0.0; 3], gyr_rad_s: [0.0; 3], mag_ut: [0.0; 3] }); // sets the guard's last time only
+            let mut s = MargSample { t_s: dt, acc_m_s2: rng.vec3(20.0), gyr_rad_s: rng.vec3(10.0), mag_ut: rng.vec3(60.0) };
+            match trial % 7 {
+                3 => s.acc_m_s2 = [f64::NAN; 3],
+                4 => s.mag_ut = [f64::NAN; 3],
+                _ => {}
+            }
+            let (mut fast, mut published) = (f.clone(), f.clone());
+            let (fl_fast, fl_published) = (fast.update_with::<true>(&s), published.update_with::<false>(&s));
+            assert_eq!(fl_fast, fl_published, "trial {trial}");
+            for k in 0..4 {
+                assert!((fast.q[k] - published.q[k]).abs() < 1e-12, "trial {trial}: {:?} vs {:?}", fast.q, published.q);
+            }
+            for k in 0..3 {
+                assert!((fast.bias_rad_s[k] - published.bias_rad_s[k]).abs() < 1e-12, "trial {trial}");
+            }
+            compared += 1;
+        }
+        assert_eq!(compared, 20_000);
+    }
+
+    #[test]
+    fn fast_step_follows_the_published_equations_over_a_recording() {
+        // A long tumbling run with noise: both forms stay together (the filter is contractive,
+        // so rounding differences do not grow).
+        for (use_magnetometer, legacy, zeta) in [(true, false, 0.0), (false, false, 0.0), (true, true, 0.0), (true, false, 0.02)] {
+            let settings = MadgwickSettings { beta: 0.12, zeta, use_magnetometer, legacy_half_field_reference: legacy, ..Default::default() };
+            let (mut fast, mut published) = (Madgwick::new(settings), Madgwick::new(settings));
+            let mut rng = Lcg(7);
+            let mut truth = Orientation::identity();
+            let w = Vector3::new(1.3, -0.7, 2.1);
+            for i in 0..20_000 {
+                let dt = 0.01 * rng.range(0.8, 1.2);
+                truth = truth * Orientation::from_scaled_axis(w * dt * (i as f64 * 0.001).sin());
+                let mut s = static_sample(i as f64 * 0.01, &truth);
+                s.gyr_rad_s = (w * (i as f64 * 0.001).sin() + Vector3::from(rng.vec3(0.05))).into();
+                for k in 0..3 {
+                    s.acc_m_s2[k] += rng.range(-1.0, 1.0);
+                    s.mag_ut[k] += rng.range(-3.0, 3.0);
+                }
+                assert_eq!(fast.update_with::<true>(&s), published.update_with::<false>(&s));
+                for k in 0..4 {
+                    assert!((fast.q[k] - published.q[k]).abs() < 1e-12, "sample {i}: {:?} vs {:?}", fast.q, published.q);
+                }
+            }
         }
     }
 }
