@@ -318,6 +318,8 @@ impl Madgwick {
 }
 
 impl OrientationFilter for Madgwick {
+    // Not inlined into the batch loop: measured slower inlined (8.5–9.0 against 11–12.5 M
+    // samples/s best of a 3 s run, side by side, 2026-12-13; the cause was not analysed).
     #[inline(never)]
     fn update(&mut self, sample: &MargSample) -> u16 {
         self.update_with::<true>(sample)
