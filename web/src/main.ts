@@ -45,6 +45,7 @@ const live = new LiveView({
   device: $('live-device'),
   status: $('live-status'),
   nodes: $('live-nodes'),
+  ports: $('live-ports'),
   banner: $('live-banner'),
   plots: $('live-plots'),
   record: $('live-record'),
@@ -66,9 +67,9 @@ const wizard = new CalibrationWizard(
   () => live.channel(),
 );
 const limbs = new LimbView($('limbs-view'));
-live.onOpenRecording = (file) => {
+live.onOpenRecording = (files) => {
   showTab('recording');
-  openFiles([file]);
+  openFiles(files);
 };
 
 type Tab = 'recording' | 'live' | 'calibration' | 'limbs';

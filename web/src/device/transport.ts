@@ -17,48 +17,76 @@ export function webSerialAvailable(): boolean {
   return typeof navigator !== 'undefined' && 'serial' in navigator;
 }
 
-/** Ask the user for a port (a chooser; needs a click) and open it. */
-export async function requestSerialLink(baudRate: number, onBytes: (b: Uint8Array) => void): Promise<ByteLink> {
-  const serial = (navigator as Navigator & { serial: Serial }).serial;
-  const port = await serial.requestPort({ allowedBluetoothServiceClassIds: [SPP_SERVICE_CLASS_ID] });
-  return openSerialLink(port, baudRate, onBytes);
+/** What a port is, for the user (Web Serial gives no names: the kind and the USB ids). */
+export function portLabel(port: SerialPort): string {
+  const info = port.getInfo() as { usbVendorId?: number; usbProductId?: number; bluetoothServiceClassId?: string };
+  if (info.bluetoothServiceClassId) return 'Bluetooth serial port';
+  if (info.usbVendorId !== undefined) return `USB serial ${hex4(info.usbVendorId)}:${hex4(info.usbProductId ?? 0)}`;
+  return 'serial port';
 }
 
-/** Open a port granted before (one-click reconnect). */
+const hex4 = (n: number) => n.toString(16).padStart(4, '0');
+
+/** Errors after which Web Serial hands out a new `port.readable` and the port stays usable
+ * (line noise, a wrong baud rate): reading goes on. Any other error ends the link. */
+const RECOVERABLE_READ_ERRORS = new Set(['BreakError', 'FramingError', 'ParityError', 'BufferOverrunError']);
+
+/** Open a port (chosen in Chrome's chooser, or granted before) and read it until it ends.
+ * When the port goes away (unplugged, out of range) it is closed, so that it can be opened again
+ * when it comes back. */
 export async function openSerialLink(port: SerialPort, baudRate: number, onBytes: (b: Uint8Array) => void): Promise<ByteLink> {
   await port.open({ baudRate, bufferSize: 1 << 16 });
-  const info = port.getInfo() as { usbVendorId?: number; bluetoothServiceClassId?: string };
-  const label = info.bluetoothServiceClassId ? 'Bluetooth serial port' : info.usbVendorId ? `USB serial ${info.usbVendorId.toString(16)}` : 'serial port';
+  const label = portLabel(port);
   let stop = false;
-  const reader = port.readable!.getReader();
-  const closed = (async () => {
-    try {
-      for (;;) {
-        const { value, done } = await reader.read();
-        if (done) return 'the port was closed';
-        if (value) onBytes(value);
+  let reader: ReadableStreamDefaultReader<Uint8Array> | undefined;
+  const closed = (async (): Promise<string> => {
+    let reason = 'the port was closed';
+    while (!stop && port.readable) {
+      reader = port.readable.getReader();
+      try {
+        for (;;) {
+          const { value, done } = await reader.read();
+          if (done) break;
+          if (value?.length) onBytes(value);
+        }
+        if (!stop) reason = 'the port was closed';
+        break;
+      } catch (err) {
+        const e = err as Error;
+        if (!stop && RECOVERABLE_READ_ERRORS.has(e.name)) continue; // finally releases; a new readable follows
+        reason = `the connection was lost (${e.message})`;
+        break;
+      } finally {
+        reader.releaseLock();
       }
-    } catch (err) {
-      return stop ? 'closed' : `the connection was lost (${(err as Error).message})`;
-    } finally {
-      reader.releaseLock();
     }
+    if (stop) return 'closed';
+    await port.close().catch(() => {});
+    return reason;
   })();
+  // Writes one after the other: a port's writer can be held by one write at a time.
+  let writing: Promise<void> = Promise.resolve();
   return {
     label,
     closed,
-    async write(bytes) {
-      const w = port.writable!.getWriter();
-      try {
-        await w.write(bytes);
-      } finally {
-        w.releaseLock();
-      }
+    write(bytes) {
+      const next = writing.then(async () => {
+        const w = port.writable?.getWriter();
+        if (!w) throw new Error(`${label} is closed`);
+        try {
+          await w.write(bytes);
+        } finally {
+          w.releaseLock();
+        }
+      });
+      writing = next.catch(() => {});
+      return next;
     },
     async close() {
       stop = true;
-      await reader.cancel().catch(() => {});
+      await reader?.cancel().catch(() => {});
       await closed;
+      await writing;
       await port.close().catch(() => {});
     },
   };

@@ -1,4 +1,6 @@
-// Messages between the UI thread and the live worker.
+// Messages between the UI thread and the live worker. The worker holds one decoding and fusion
+// session per link (`link`: the UI's id of the link), so modules on separate ports are decoded
+// independently: each port has its own frame boundaries, DEVICE_INFO and calibration.
 
 /** A request to a module: a command without arguments by name ("get_info", "start_stream",
  * "save_calibration", "cal_get", …), or new calibration coefficients (CAL_SET; the 33 values in
@@ -6,24 +8,26 @@
 export type ModuleRequest = { kind: 'command'; name: string } | { kind: 'cal_set'; calSeq: number; flags: number; coefficients: number[] };
 
 export type LiveRequest =
-  /** A new link: forget previous modules; fuse with `filter` ("" = default). */
-  | { type: 'start'; filter: string }
+  /** A new (or reopened) link: forget what the link's session knew; fuse with `filter` ("" = default). */
+  | { type: 'start'; link: number; filter: string }
   /** Bytes read from the link, in any chunks; `receivedMs` is when they reached the page
    * (performance.now() of the UI thread), echoed back with their samples to measure latency. */
-  | { type: 'bytes'; bytes: ArrayBuffer; receivedMs: number }
+  | { type: 'bytes'; link: number; bytes: ArrayBuffer; receivedMs: number }
   /** Frame a request for the link. */
-  | { type: 'command'; id: number; request: ModuleRequest }
-  | { type: 'stop' };
+  | { type: 'command'; link: number; id: number; request: ModuleRequest }
+  /** The link is gone for good: free its session. */
+  | { type: 'stop'; link: number };
 
 export type LiveReply =
   /** Sample rows (layout: LiveSession.rowLength, see `LiveRow`), in arrival order. */
-  | { type: 'samples'; rows: Float32Array; rowLength: number; linkErrors: number; calibrated: boolean; receivedMs: number }
+  | { type: 'samples'; link: number; rows: Float32Array; rowLength: number; linkErrors: number; calibrated: boolean; receivedMs: number }
   /** Decoded messages other than samples (fields as in docs/protocol.md, `type` lower case). */
-  | { type: 'messages'; messages: Record<string, unknown>[] }
+  | { type: 'messages'; link: number; messages: Record<string, unknown>[] }
   /** The frame of a `command` request, to write to the link; `seq` is its sequence number,
    * which the device's ACK, NACK or CAL_ACK carries as `req_seq`. */
-  | { type: 'frame'; id: number; bytes: Uint8Array; seq: number }
-  | { type: 'error'; message: string };
+  | { type: 'frame'; link: number; id: number; bytes: Uint8Array; seq: number }
+  /** A request failed (`id` set for a `command`: its frame will not come). */
+  | { type: 'error'; link: number; id?: number; message: string };
 
 /** Offsets in a sample row. */
 export const LiveRow = {

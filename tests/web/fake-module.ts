@@ -1,0 +1,131 @@
+// The device side of a link for the transport's unit tests: answers the host's requests the way
+// the firmware does (docs/protocol.md) and streams the bundled demo log's real SAMPLE frames.
+// (The firmware itself in QEMU is the end-to-end tests' device; these tests check the host's
+// logic in Node, without a browser.)
+import { readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { fusion } from './wasm';
+import type { FakeSerialPort } from './fake-serial-port';
+
+const demo = new Uint8Array(readFileSync(fileURLToPath(new URL('../../web/public/demo/DEMO0001.BIN', import.meta.url))));
+
+/** The demo log's frames (each with its 0x00 delimiter) by message type. */
+function demoFrames(): { info: Uint8Array; calibration: Uint8Array; samples: Uint8Array[] } {
+  const frames: Uint8Array[] = [];
+  for (let start = 1, i = 1; i < demo.length && frames.length < 2000; i++) {
+    if (demo[i] === 0) {
+      frames.push(demo.slice(start, i + 1));
+      start = i + 1;
+    }
+  }
+  const type = (f: Uint8Array) => (new fusion.ProtocolDecoder().push(f) as Record<string, unknown>[])[0]?.type;
+  return {
+    info: frames.find((f) => type(f) === 'device_info')!,
+    calibration: frames.find((f) => type(f) === 'calibration')!,
+    samples: frames.filter((f) => type(f) === 'sample'),
+  };
+}
+const FRAMES = demoFrames();
+
+const OPCODES: Record<string, number> = { start_stream: 1, stop_stream: 2, set_rate: 3, start_log: 4, stop_log: 5, set_node_id: 6, save_calibration: 7, reboot: 8 };
+const TYPE_COMMAND = 0x10;
+
+function crc32(bytes: Uint8Array): number {
+  let c = 0xffffffff;
+  for (const b of bytes) {
+    c ^= b;
+    for (let k = 0; k < 8; k++) c = c & 1 ? (c >>> 1) ^ 0xedb88320 : c >>> 1;
+  }
+  return (c ^ 0xffffffff) >>> 0;
+}
+
+/** A frame as the device sends it: COBS(version type seq payload crc) 0x00. */
+export function encodeFrame(type: number, seq: number, payload: number[]): Uint8Array {
+  const body = new Uint8Array(3 + payload.length + 4);
+  body.set([1, type, seq & 0xff, ...payload]);
+  new DataView(body.buffer).setUint32(3 + payload.length, crc32(body.subarray(0, 3 + payload.length)), true);
+  const out: number[] = [];
+  let codeAt = out.push(0) - 1;
+  for (const b of body) {
+    if (b === 0) {
+      out[codeAt] = out.length - codeAt;
+      codeAt = out.push(0) - 1;
+    } else {
+      out.push(b);
+      if (out.length - codeAt === 0xff) {
+        out[codeAt] = 0xff;
+        codeAt = out.push(0) - 1;
+      }
+    }
+  }
+  out[codeAt] = out.length - codeAt;
+  out.push(0);
+  return Uint8Array.from(out);
+}
+
+export interface FakeModuleOptions {
+  /** Never answer (not one of ours, or the wrong baud rate). */
+  silent?: boolean;
+  /** Commands answered by NACK with this reason code (e.g. start_log → 10 sd_error). */
+  refuse?: Record<string, number>;
+  /** Samples per 10 ms tick while streaming. */
+  samplesPerTick?: number;
+}
+
+export class FakeModule {
+  streaming = false;
+  readonly requests: Record<string, unknown>[] = [];
+  private readonly decoder = new fusion.ProtocolDecoder();
+  private seq = 0;
+  private next = 0;
+  private timer?: ReturnType<typeof setInterval>;
+
+  constructor(
+    private readonly port: FakeSerialPort,
+    private readonly options: FakeModuleOptions = {},
+  ) {
+    port.onWrite = (bytes) => this.receive(bytes);
+  }
+
+  stop(): void {
+    clearInterval(this.timer);
+    this.streaming = false;
+  }
+
+  private send(bytes: Uint8Array): void {
+    if (this.port.readable) this.port.deliver(bytes);
+  }
+
+  private answer(type: number, payload: number[]): void {
+    this.send(encodeFrame(type, this.seq++, payload));
+  }
+
+  private receive(bytes: Uint8Array): void {
+    for (const m of this.decoder.push(bytes) as Record<string, unknown>[]) {
+      this.requests.push(m);
+      if (this.options.silent) continue;
+      const reqSeq = Number(m.seq);
+      if (m.type === 'cal_get') this.send(FRAMES.calibration);
+      if (m.type !== 'command') continue;
+      const name = String(m.command);
+      if (name === 'get_info') {
+        this.send(FRAMES.info);
+        continue;
+      }
+      const refused = this.options.refuse?.[name];
+      if (refused !== undefined) {
+        this.answer(0x12, [reqSeq, TYPE_COMMAND, OPCODES[name] ?? 0, refused]);
+        continue;
+      }
+      this.answer(0x11, [reqSeq, TYPE_COMMAND, OPCODES[name] ?? 0]);
+      if (name === 'start_stream' && !this.streaming) {
+        this.streaming = true;
+        this.timer = setInterval(() => {
+          for (let k = 0; k < (this.options.samplesPerTick ?? 2); k++) this.send(FRAMES.samples[this.next++ % FRAMES.samples.length]);
+        }, 10);
+      } else if (name === 'stop_stream') {
+        this.stop();
+      }
+    }
+  }
+}

@@ -1,0 +1,70 @@
+// The live worker's logic, apart from the worker itself so it can be tested in Node on the real
+// WASM build: one LiveSession (decoder + per-node fusion, wasm-fusion) per link, keyed by the
+// UI's link id. Replies are tagged with the link they belong to.
+import type { LiveSession } from '../wasm-pkg/wasm_fusion.js';
+import type { LiveReply, LiveRequest } from './live-messages';
+
+export type PostReply = (msg: LiveReply, transfer?: Transferable[]) => void;
+
+export class LiveSessions {
+  private readonly sessions = new Map<number, LiveSession>();
+
+  constructor(
+    private readonly newSession: (filter: string) => LiveSession,
+    private readonly post: PostReply,
+  ) {}
+
+  /** Links with a session. */
+  get links(): number[] {
+    return [...this.sessions.keys()];
+  }
+
+  handle(req: LiveRequest): void {
+    try {
+      switch (req.type) {
+        case 'start':
+          this.sessions.get(req.link)?.free();
+          this.sessions.set(req.link, this.newSession(req.filter));
+          break;
+        case 'bytes': {
+          const session = this.sessions.get(req.link);
+          if (!session) return; // bytes still in flight after `stop`
+          const messages = session.push(new Uint8Array(req.bytes)) as Record<string, unknown>[];
+          if (messages.length) this.post({ type: 'messages', link: req.link, messages });
+          this.flush(req.link, session, req.receivedMs);
+          break;
+        }
+        case 'command': {
+          let session = this.sessions.get(req.link);
+          if (!session) this.sessions.set(req.link, (session = this.newSession('')));
+          const r = req.request;
+          try {
+            const bytes = r.kind === 'cal_set' ? session.calSet(r.calSeq, r.flags, Float32Array.from(r.coefficients)) : session.command(r.name);
+            this.post({ type: 'frame', link: req.link, id: req.id, bytes, seq: session.lastSeq }, [bytes.buffer as ArrayBuffer]);
+          } catch (err) {
+            this.post({ type: 'error', link: req.link, id: req.id, message: errorText(err) });
+          }
+          break;
+        }
+        case 'stop': {
+          const session = this.sessions.get(req.link);
+          if (session) this.flush(req.link, session, NaN);
+          session?.free();
+          this.sessions.delete(req.link);
+          break;
+        }
+      }
+    } catch (err) {
+      this.post({ type: 'error', link: req.link, message: errorText(err) });
+    }
+  }
+
+  private flush(link: number, session: LiveSession, receivedMs: number): void {
+    const rows = session.takeSamples();
+    if (rows.length) this.post({ type: 'samples', link, rows, rowLength: session.rowLength, linkErrors: session.linkErrors, calibrated: session.calibrated, receivedMs }, [rows.buffer as ArrayBuffer]);
+  }
+}
+
+function errorText(err: unknown): string {
+  return err instanceof Error ? err.message : String(err);
+}
