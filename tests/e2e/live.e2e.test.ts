@@ -15,6 +15,24 @@ const ELF = 'firmware/build/arm/marg-qemu.elf';
 
 type Bridge = Awaited<ReturnType<typeof startDeviceBridge>>;
 
+/** Give the device a node id (set_node_id), repeating until its DEVICE_INFO shows it: right after
+ * QEMU starts, the firmware may still be booting and miss a command. */
+async function setNodeId(url: string, nodeId: number): Promise<void> {
+  const ws = new WebSocket(url);
+  await new Promise((resolve, reject) => ws.once('open', resolve).once('error', reject));
+  const decoder = new fusion.ProtocolDecoder();
+  let done = false;
+  ws.on('message', (data: Buffer) => {
+    for (const m of decoder.push(new Uint8Array(data)) as Record<string, unknown>[]) if (m.type === 'device_info' && m.node_id === nodeId) done = true;
+  });
+  for (let seq = 100; !done; seq += 2) {
+    if (seq > 300) throw new Error(`the device at ${url} did not take node id ${nodeId}`);
+    ws.send(Buffer.from([0, ...fusion.encodeSetNodeId(seq, nodeId), ...fusion.encodeSimpleCommand(seq + 1, 'get_info')]));
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  ws.close();
+}
+
 describe('live view with the firmware in QEMU', () => {
   let app: App;
   let bridge: Bridge;
@@ -60,7 +78,7 @@ describe('live view with the firmware in QEMU', () => {
     await page.waitForTimeout(2500);
     await page.click('#live-record');
     await page.waitForSelector('body[data-live-recording=stopped]');
-    await expect.poll(async () => await page.textContent('#live-recordings')).toMatch(/LIVE-\d{8}-\d{6}\.BIN/);
+    await expect.poll(async () => await page.textContent('#live-recordings')).toMatch(/LIVE-\d{8}-\d{6}-node_\d+\.BIN/);
     await page.click('#live-recordings [data-action=open]');
     await page.waitForSelector('body[data-tab=recording][data-state=playing]', { timeout: 30_000 });
     const summary = (await page.textContent('#summary'))!;
@@ -99,10 +117,20 @@ describe('live view with the firmware in QEMU', () => {
         },
         async close() {
           this.ws?.close();
+          this.readable = this.writable = null;
         },
       };
-      const serial = { requestPort: async () => port, getPorts: async () => [port], addEventListener: () => {} };
+      const serial = Object.assign(new EventTarget(), { requestPort: async () => port, getPorts: async () => [port] });
       Object.defineProperty(Navigator.prototype, 'serial', { configurable: true, get: () => serial });
+      // The module goes out of range (its stream errors, as Chrome's does) and comes back (`connect` at the port).
+      Object.assign(window, {
+        unplugFakePort: () => port.ws?.close(),
+        replugFakePort: () => {
+          const e = new Event('connect');
+          Object.defineProperty(e, 'target', { value: port });
+          serial.dispatchEvent(e);
+        },
+      });
     }, bridge.url);
     await page.goto(app.url);
     await page.click('#tab-live');
@@ -119,6 +147,21 @@ describe('live view with the firmware in QEMU', () => {
     await page.waitForSelector('body[data-live-tare-deg]');
     const yawDeg = async () => Number(/(-?[\d.]+)°/.exec((await page.textContent('#live-readout [data-role=euler]'))!)![1]);
     await expect.poll(async () => Math.abs(await yawDeg())).toBeLessThan(5);
+    // Out of range and back: the banner, then Chrome's `connect` event reopens the same link.
+    await page.evaluate(() => (window as unknown as { unplugFakePort(): void }).unplugFakePort());
+    await page.waitForSelector('body[data-live=lost]');
+    expect(await page.textContent('#live-banner')).toMatch(/\(Bluetooth serial port\) disconnected: the connection was lost/);
+    await page.evaluate(() => (window as unknown as { replugFakePort(): void }).replugFakePort());
+    await page.waitForSelector('body[data-live=connected]');
+    await expect.poll(async () => await page.textContent('#live-status'), { timeout: 30_000 }).toMatch(/Streaming from Bluetooth serial port/);
+    expect(await page.isVisible('#live-banner')).toBe(false);
+    expect(await page.locator('#live-nodes [data-link]').count()).toBe(1);
+    // Disconnected, the port is listed as granted: one click connects it again.
+    await page.click('#disconnect');
+    await page.waitForSelector('body[data-live=disconnected]');
+    await page.click('#live-ports [data-action=connect]');
+    await expect.poll(async () => await page.textContent('#live-status'), { timeout: 30_000 }).toMatch(/Streaming from Bluetooth serial port/);
+    expect(await page.locator('#live-ports [data-port]').count()).toBe(0); // in use: no longer offered
     await page.click('#disconnect');
     await page.waitForSelector('body[data-live=disconnected]');
     await page.close();
@@ -144,7 +187,7 @@ describe('live view with the firmware in QEMU', () => {
     await bridge.close();
     await page.waitForSelector('body[data-live=lost]', { timeout: 10_000 });
     expect(await page.isVisible('#live-banner')).toBe(true);
-    expect(await page.textContent('#live-banner')).toMatch(/Module disconnected/);
+    expect(await page.textContent('#live-banner')).toMatch(/node \d+ \(virtual module \(ws:.*\)\) disconnected: the virtual module went away/);
     const before = Number(await page.getAttribute('body', 'data-live-samples'));
     bridge = await startDeviceBridge({ port });
     await page.waitForSelector('body[data-live=connected]', { timeout: 30_000 });
@@ -153,5 +196,72 @@ describe('live view with the firmware in QEMU', () => {
     await page.waitForTimeout(1000);
     expect(Number(await page.getAttribute('body', 'data-live-samples'))).toBeGreaterThan(0);
     expect(before).toBeGreaterThan(0);
+  });
+});
+
+describe('several modules at once, each on its own link (two firmware images in QEMU)', () => {
+  let app: App;
+  let bridges: Bridge[] = [];
+  beforeAll(async () => {
+    if (!existsSync(ELF)) execFileSync('bash', ['firmware/build.sh'], { stdio: 'ignore' });
+    bridges = await Promise.all([startDeviceBridge({ port: 0 }), startDeviceBridge({ port: 0 })]);
+    app = await openApp();
+  });
+  afterAll(async () => {
+    await app?.close();
+    await Promise.all(bridges.map((b) => b.close()));
+  });
+
+  const row = (node: number) => `#live-nodes [data-module][data-node="${node}"]`;
+  const samples = async (node: number) => Number(await app.page.getAttribute(row(node), 'data-samples'));
+
+  it('streams both, names one (remembered after a reload), and one killed leaves the other streaming', async () => {
+    const { page } = app;
+    // The second module gets node id 7, as a user sets it (set_node_id) before putting it on a limb.
+    await setNodeId(bridges[1].url, 7);
+    await page.click('#tab-live');
+    for (const b of bridges) {
+      await page.fill('#virtual-url', b.url);
+      await page.click('#connect-virtual');
+    }
+    await expect.poll(async () => await page.locator('#live-nodes [data-module]').count(), { timeout: 30_000 }).toBe(2);
+    await expect.poll(async () => Math.min(await samples(0), await samples(7)), { timeout: 30_000 }).toBeGreaterThan(200);
+    for (const node of [0, 7]) {
+      const hz = Number(/(\d+) Hz/.exec((await page.textContent(`${row(node)} [data-role=rate]`))!)![1]);
+      expect(hz).toBeGreaterThan(50);
+      expect(hz).toBeLessThan(150);
+    }
+    // Name the second module; select it: the device panel shows its link.
+    await page.fill(`${row(7)} [data-role=name]`, 'left forearm');
+    await page.press(`${row(7)} [data-role=name]`, 'Tab');
+    await page.click(`${row(7)} [data-role=node]`);
+    await expect.poll(async () => await page.textContent('#live-device h2')).toBe('left forearm');
+    expect(await page.textContent('#live-device')).toContain(bridges[1].url);
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-two-modules.png'), fullPage: true });
+
+    // Kill the first module's bridge (QEMU stops): its banner, and the second keeps streaming.
+    await bridges[0].close();
+    await page.waitForSelector('body[data-live=lost]', { timeout: 10_000 });
+    const banner = (await page.textContent('#live-banner'))!;
+    expect(banner).toMatch(/^node 0 \(virtual module \(ws:[^)]*\)\) disconnected: the virtual module went away/);
+    expect(banner).not.toMatch(/left forearm/);
+    expect(await page.getAttribute('#live-nodes [data-link]:has([data-module][data-node="0"])', 'data-state')).toBe('lost');
+    expect(await page.getAttribute('#live-nodes [data-link]:has([data-module][data-node="7"])', 'data-state')).toBe('streaming');
+    const before = await samples(7);
+    const lostBefore = await samples(0);
+    await page.waitForTimeout(1500);
+    expect(await samples(7)).toBeGreaterThan(Math.min(before + 50, 1999)); // the window holds at most 2000
+    expect(await samples(0)).toBe(lostBefore); // the last values stay
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-one-module-lost.png'), fullPage: true });
+    // Chrome logs each refused reconnect attempt of the WebSocket itself; nothing else may fail.
+    expect(app.consoleErrors.filter((e) => !/WebSocket connection to .* failed/.test(e))).toEqual([]);
+
+    // The name is kept per serial number and node id: after a reload it is back.
+    await page.reload();
+    await page.click('#tab-live');
+    await page.fill('#virtual-url', bridges[1].url);
+    await page.click('#connect-virtual');
+    await expect.poll(async () => await page.inputValue(`${row(7)} [data-role=name]`), { timeout: 30_000 }).toBe('left forearm');
+    await page.click('#disconnect');
   });
 });
