@@ -91,6 +91,37 @@ describe('live view with the firmware in QEMU', () => {
     await page.click('#tab-live');
   });
 
+  it('shows a banner when the module goes away, reconnects when it is back, and the recording marks the gap', async () => {
+    const { page } = app;
+    const port = bridge.port;
+    await page.click('#live-record');
+    await page.waitForSelector('body[data-live-recording=recording]');
+    await page.waitForTimeout(1500);
+    await bridge.close();
+    await page.waitForSelector('body[data-live=lost]', { timeout: 10_000 });
+    expect(await page.isVisible('#live-banner')).toBe(true);
+    expect(await page.textContent('#live-banner')).toMatch(/node \d+ \(virtual module \(ws:.*\)\) disconnected: the virtual module went away/);
+    const before = Number(await page.getAttribute('body', 'data-live-samples'));
+    bridge = await startDeviceBridge({ port });
+    await page.waitForSelector('body[data-live=connected]', { timeout: 30_000 });
+    expect(await page.isVisible('#live-banner')).toBe(false);
+    await expect.poll(async () => await page.textContent('#live-status'), { timeout: 30_000 }).toMatch(/Streaming/);
+    await page.waitForTimeout(2500);
+    expect(Number(await page.getAttribute('body', 'data-live-samples'))).toBeGreaterThan(0);
+    expect(before).toBeGreaterThan(0);
+    // The recording went on across the drop-out: one file, the module's restart a marked gap, no damage.
+    await page.click('#live-record');
+    await page.waitForSelector('body[data-live-recording=stopped]');
+    await expect.poll(async () => await page.textContent('#live-recordings [data-session]')).toMatch(/1 gap/);
+    await page.click('#live-recordings [data-session] [data-action=open]'); // the newest session is first
+    await page.waitForSelector('body[data-tab=recording][data-state=playing]', { timeout: 30_000 });
+    const summary = (await page.textContent('#summary'))!;
+    expect(summary).toMatch(/restarted 1×/);
+    expect(Number(/samples\s*([\d,]+)/.exec(summary)![1].replace(/,/g, ''))).toBeGreaterThan(150);
+    expect(await page.locator('[data-role=damage]').count()).toBe(0);
+    await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-recording-with-gap.png'), fullPage: true });
+    await page.click('#tab-live');
+  });
   it('connects through Web Serial (a fake navigator.serial bridged to the QEMU firmware) and resets the heading', async () => {
     // Chromium has no chooser headless: requestPort() returns a port whose streams are the
     // bridge's WebSocket, so the bytes go through the app's real Web Serial code path.
@@ -179,23 +210,6 @@ describe('live view with the firmware in QEMU', () => {
     expect(Math.abs(mean[0] - oneG)).toBeLessThan(0.01 * oneG);
     expect(Math.abs(mean[1])).toBeLessThan(0.01 * oneG);
     expect(Math.abs(mean[2])).toBeLessThan(0.01 * oneG);
-  });
-
-  it('shows a banner when the module goes away and reconnects when it is back', async () => {
-    const { page } = app;
-    const port = bridge.port;
-    await bridge.close();
-    await page.waitForSelector('body[data-live=lost]', { timeout: 10_000 });
-    expect(await page.isVisible('#live-banner')).toBe(true);
-    expect(await page.textContent('#live-banner')).toMatch(/node \d+ \(virtual module \(ws:.*\)\) disconnected: the virtual module went away/);
-    const before = Number(await page.getAttribute('body', 'data-live-samples'));
-    bridge = await startDeviceBridge({ port });
-    await page.waitForSelector('body[data-live=connected]', { timeout: 30_000 });
-    expect(await page.isVisible('#live-banner')).toBe(false);
-    await expect.poll(async () => await page.textContent('#live-status'), { timeout: 30_000 }).toMatch(/Streaming/);
-    await page.waitForTimeout(1000);
-    expect(Number(await page.getAttribute('body', 'data-live-samples'))).toBeGreaterThan(0);
-    expect(before).toBeGreaterThan(0);
   });
 });
 

@@ -3,7 +3,7 @@
 // links at once, each decoded on its own; handshake; a link lost and reopened (retry, or the
 // port's `connect` event) while the others keep streaming; a silent device; ask() answers.
 import { afterEach, describe, expect, it } from 'vitest';
-import { ModuleLinks, type LinkEvents, type LinkSource, type ModuleLink } from '../../web/src/device/module-links';
+import { ModuleLinks, type LinkSource, type ModuleLink } from '../../web/src/device/module-links';
 import { ask, ModuleRefused } from '../../web/src/device/module-channel';
 import { openSerialLink } from '../../web/src/device/transport';
 import { LiveRow } from '../../web/src/worker/live-messages';
@@ -13,7 +13,8 @@ import { InProcessLiveWorker } from './in-process-worker';
 
 const FAST = { handshakeTries: 5, handshakeIntervalMs: 50, retryDelayMs: () => 30 };
 
-class Recorder implements LinkEvents {
+/** What the manager reported, per link. */
+class EventLog {
   readonly rows = new Map<number, number>();
   readonly nodes = new Map<number, Set<number>>();
   readonly states: string[] = [];
@@ -21,7 +22,7 @@ class Recorder implements LinkEvents {
   changed(link: ModuleLink) {
     this.states.push(`${link.id}:${link.state}`);
   }
-  rows_(link: ModuleLink, rows: Float32Array, rowLength: number) {
+  addRows(link: ModuleLink, rows: Float32Array, rowLength: number) {
     this.rows.set(link.id, (this.rows.get(link.id) ?? 0) + rows.length / rowLength);
     const set = this.nodes.get(link.id) ?? new Set();
     for (let off = 0; off < rows.length; off += rowLength) set.add(rows[off + LiveRow.node]);
@@ -30,10 +31,10 @@ class Recorder implements LinkEvents {
 }
 
 function setUp() {
-  const events = new Recorder();
+  const events = new EventLog();
   const links = new ModuleLinks(
     new InProcessLiveWorker(),
-    { changed: (l) => events.changed(l), rows: (l, r, n) => events.rows_(l, r, n), bytes: (l, b) => events.bytes.set(l.id, (events.bytes.get(l.id) ?? 0) + b.length) },
+    { changed: (l) => events.changed(l), rows: (l, r, n) => events.addRows(l, r, n), bytes: (l, b) => events.bytes.set(l.id, (events.bytes.get(l.id) ?? 0) + b.length) },
     FAST,
   );
   return { events, links };

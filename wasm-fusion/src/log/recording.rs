@@ -27,6 +27,8 @@ pub struct ModuleRecording {
     pub truth_enu_wxyz: Vec<f32>,
     /// Samples missing according to the device's frame counter.
     pub missing_samples: u32,
+    /// Times the module's clock started again (each a marked gap, `sd_log::RESTART_GAP_US`).
+    pub restarts: u32,
 }
 
 impl ModuleRecording {
@@ -195,6 +197,7 @@ fn open_text(bytes: &[u8]) -> Result<Recording, String> {
             },
             truth_enu_wxyz: csv.truth_wxyz.iter().map(|&v| v as f32).collect(),
             missing_samples: 0,
+            restarts: 0,
         }],
         device_info: None,
         calibrated: false,
@@ -222,7 +225,7 @@ fn recording_from_log(log: sd_log::LogFile) -> Result<Recording, String> {
             // Modules of one file share the device clock origin of the earliest sample.
             let offset_s = node.t_us.first().map_or(0.0, |&t| (t - t0_us) as f64 * 1e-6);
             samples.t_s.iter_mut().for_each(|t| *t += offset_s);
-            ModuleRecording { file_name: String::new(), node_id: Some(node.node_id), samples, truth_enu_wxyz: Vec::new(), missing_samples: node.seq_gaps }
+            ModuleRecording { file_name: String::new(), node_id: Some(node.node_id), samples, truth_enu_wxyz: Vec::new(), missing_samples: node.seq_gaps, restarts: node.restarts }
         })
         .collect();
     Ok(Recording {

@@ -28,7 +28,19 @@ pub struct NodeSamples {
     /// Frames missing according to the device's frame counter (lost before they were written).
     pub seq_gaps: u32,
     pub(crate) last_seq: Option<u8>,
+    /// Times the module's clock started again during the file (it was switched off and on, or
+    /// rebooted, while a live recording went on): device time went backwards.
+    pub restarts: u32,
+    /// Added to the device time after a restart, µs, so that the time axis keeps going forwards.
+    pub(crate) time_offset_us: u64,
+    /// `seq_gaps` at the last SAMPLE: a restart also restarts the frame counter, and the jump
+    /// is not frames lost.
+    pub(crate) seq_gaps_at_last_sample: u32,
 }
+
+/// The gap a restart leaves in a node's time axis, µs. Its real length is unknown (the device
+/// clock started again); longer than the filters' 1 s limit, so the step is flagged `time_gap`.
+pub const RESTART_GAP_US: u64 = 2_000_000;
 
 impl NodeSamples {
     pub fn len(&self) -> usize {
@@ -48,8 +60,19 @@ impl NodeSamples {
     }
 
     fn push(&mut self, seq: u8, s: &Sample) {
+        let mut t_us = s.t_us.saturating_add(self.time_offset_us);
+        if let Some(&last) = self.t_us.last() {
+            if t_us < last {
+                self.restarts += 1;
+                self.time_offset_us = (last + RESTART_GAP_US).saturating_sub(s.t_us);
+                t_us = last + RESTART_GAP_US;
+                self.seq_gaps = self.seq_gaps_at_last_sample;
+                self.last_seq = None;
+            }
+        }
         self.note_seq(seq);
-        self.t_us.push(s.t_us);
+        self.seq_gaps_at_last_sample = self.seq_gaps;
+        self.t_us.push(t_us);
         self.acc_counts.extend_from_slice(&s.acc);
         self.gyr_counts.extend_from_slice(&s.gyr);
         self.mag_counts.extend_from_slice(&s.mag);
@@ -340,6 +363,22 @@ mod tests {
             assert!(part.report.truncated_tail);
         }
         assert!(whole.report.stats.oversize >= 1);
+    }
+
+    #[test]
+    fn a_module_restart_continues_the_time_axis_after_a_marked_gap() {
+        // A live recording across a reboot: the second part's clock and frame counter start again.
+        let first = synthetic_log(50);
+        let mut second = synthetic_log(30);
+        second.remove(0);
+        let log = read(&[first, second].concat());
+        let n = &log.nodes[0];
+        assert_eq!(n.len(), 80);
+        assert_eq!(n.restarts, 1);
+        assert_eq!(n.seq_gaps, 0, "the restarted frame counter is not frames lost");
+        assert!(n.t_us.windows(2).all(|w| w[1] > w[0]), "time keeps going forwards");
+        assert_eq!(n.t_us[50] - n.t_us[49], RESTART_GAP_US);
+        assert_eq!(n.t_us[51] - n.t_us[50], 10_000);
     }
 
     #[test]

@@ -267,6 +267,11 @@ impl RecordingJs {
         Ok(self.module(i)?.missing_samples)
     }
 
+    /// Times the module's clock started again during the file (each a marked gap in its time axis).
+    pub fn restarts(&self, i: usize) -> Result<u32, JsError> {
+        Ok(self.module(i)?.restarts)
+    }
+
     #[wasm_bindgen(js_name = rateHz)]
     pub fn rate_hz(&self, i: usize) -> Result<f64, JsError> {
         Ok(self.module(i)?.rate_hz())

@@ -55,10 +55,13 @@ class LinkFile {
     if (leadingDelimiter) this.pending.push(new Uint8Array([0]));
   }
 
-  append(bytes: Uint8Array): void {
+  /** Keep bytes; true when these bytes started a stretch (the frame boundary was found). */
+  append(bytes: Uint8Array): boolean {
+    let started = false;
     if (!this.aligned) {
       const at = bytes.indexOf(0);
-      if (at < 0) return;
+      if (at < 0) return false;
+      started = true;
       this.aligned = true;
       bytes = bytes.subarray(at + 1);
       // After a gap the stored part may end inside a frame (no delimiter came since the last
@@ -67,6 +70,7 @@ class LinkFile {
       if (this.entry.gaps > 0) this.pending.push(new Uint8Array([0]));
     }
     this.pending.push(bytes.slice());
+    return started;
   }
 
   /** Drop the bytes after the last delimiter: the stretch ends with a complete frame. */
@@ -118,9 +122,12 @@ export class LiveRecorder {
     this.files.set(linkId, new LinkFile(file, this.session, true));
   }
 
-  /** Bytes from a link, in arrival order. */
-  append(linkId: number, bytes: Uint8Array): void {
-    this.files.get(linkId)?.append(bytes);
+  /** Bytes from a link, in arrival order. True when they start a stretch of its file: the bytes
+   * before the first delimiter were left out, and they may have been a whole frame (the answer
+   * to get_info on an idle link, the first frame after a reconnect), so the caller asks the
+   * module for DEVICE_INFO and CALIBRATION again. */
+  append(linkId: number, bytes: Uint8Array): boolean {
+    return this.files.get(linkId)?.append(bytes) ?? false;
   }
 
   /** The link dropped out: end its stretch at the last complete frame; it continues when bytes come again. */

@@ -82,7 +82,9 @@ export class LiveView {
     this.links = new ModuleLinks(this.worker, {
       changed: (link) => this.onLinkChanged(link),
       rows: (link, rows, rowLength, receivedMs) => this.onRows(link, rows, rowLength, receivedMs),
-      bytes: (link, bytes) => this.recorder.append(link.id, bytes),
+      bytes: (link, bytes) => {
+        if (this.recorder.append(link.id, bytes)) this.askHeader(link);
+      },
       messages: (link, messages) => {
         for (const m of messages) {
           if (m.type === 'nack') this.el.status.textContent = `${this.linkName(link)} refused a request: ${String(m.reason)}`;
@@ -448,15 +450,20 @@ export class LiveView {
     this.recorder.start(this.recordingStamp);
     this.el.record.textContent = 'Stop recording';
     document.body.dataset.liveRecording = 'recording';
-    // Each file must hold its module's scale factors and calibration: ask for them again.
+    // Each file must hold its module's scale factors and calibration: ask for them again (on
+    // an idle link their answers also mark where the file starts, and are asked for once more).
     for (const link of this.links.all) {
       if (link.state === 'closed') continue;
       this.recorder.addLink(link.id, this.linkName(link));
-      if (link.state === 'streaming') {
-        await this.links.request(link, { kind: 'command', name: 'get_info' }).catch(() => {});
-        await this.links.request(link, { kind: 'command', name: 'cal_get' }).catch(() => {});
-      }
+      if (link.state === 'streaming') await this.askHeader(link);
     }
+  }
+
+  /** Ask a link for what a log file needs before its samples: DEVICE_INFO and CALIBRATION. */
+  private async askHeader(link: ModuleLink): Promise<void> {
+    if (!link.byteLink) return;
+    await this.links.request(link, { kind: 'command', name: 'get_info' }).catch(() => {});
+    await this.links.request(link, { kind: 'command', name: 'cal_get' }).catch(() => {});
   }
 
   private async renderRecordings(): Promise<void> {

@@ -17,6 +17,7 @@ export function renderSummary(container: HTMLElement, rec: OpenedRecording, modu
   rows.push(
     ['samples', `${n.toLocaleString('en')} at ${m.rateHz.toFixed(1)} Hz, ${(m.tS[n - 1] ?? 0).toFixed(1)} s`],
   );
+  if (m.restarts > 0) rows.push(['gaps', `the module restarted ${m.restarts}× during the recording (it dropped out); each restart is a 2 s gap on the time axis, its true length unknown`]);
   if (m.missingSamples > 0) rows.push(['missing', `${m.missingSamples.toLocaleString('en')} frames missing (gaps in the module's frame counter)`]);
   const battery = s.batteryTimeMv;
   if (battery.length >= 2) {

@@ -29,6 +29,8 @@ export interface ModuleData {
   /** The default filter's track. */
   track: OrientationTrack;
   missingSamples: number;
+  /** Times the module's clock started again during the file (a marked gap each). */
+  restarts: number;
   rateHz: number;
 }
 

@@ -56,6 +56,7 @@ export class RecordingSession {
         sources,
         track: session.track(i, sources[0]),
         missingSamples: rec.missingSamples(i),
+        restarts: rec.restarts(i),
         rateHz: rec.rateHz(i),
       });
     }
