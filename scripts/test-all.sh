@@ -29,6 +29,7 @@ wasm_test() { # $1 = test target in wasm-fusion/tests
 suite "rust (native)" cargo test --quiet --release --manifest-path wasm-fusion/Cargo.toml
 suite "rust (wasm in Node)" wasm_test wasm_node
 suite "rust (wasm in headless Chromium)" wasm_test wasm_browser
+suite "rust fuzz (libFuzzer, ${RUST_FUZZ_SECONDS:-15} s per target)" bash scripts/fuzz-rust.sh "${RUST_FUZZ_SECONDS:-15}"
 suite "vitest (unit)" node_modules/.bin/vitest run --config tests/vitest.config.ts
 suite "vitest (end-to-end, Chromium)" node_modules/.bin/vitest run --config tests/e2e/vitest.config.ts
 # Further suites (firmware host tests, QEMU) register here.

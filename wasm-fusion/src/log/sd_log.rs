@@ -64,8 +64,8 @@ impl NodeSamples {
         if let Some(&last) = self.t_us.last() {
             if t_us < last {
                 self.restarts += 1;
-                self.time_offset_us = (last + RESTART_GAP_US).saturating_sub(s.t_us);
-                t_us = last + RESTART_GAP_US;
+                t_us = last.saturating_add(RESTART_GAP_US);
+                self.time_offset_us = t_us - s.t_us; // t_us > last > s.t_us + old offset ≥ s.t_us
                 self.seq_gaps = self.seq_gaps_at_last_sample;
                 self.last_seq = None;
             }
@@ -379,6 +379,22 @@ mod tests {
         assert!(n.t_us.windows(2).all(|w| w[1] > w[0]), "time keeps going forwards");
         assert_eq!(n.t_us[50] - n.t_us[49], RESTART_GAP_US);
         assert_eq!(n.t_us[51] - n.t_us[50], 10_000);
+    }
+
+    #[test]
+    fn a_restart_near_the_end_of_the_clock_does_not_overflow() {
+        // Seen while writing the log_frames fuzz target: device time near u64::MAX, then
+        // a smaller one. The time axis stays monotonic (saturating) instead of overflowing.
+        let mut bytes = vec![0u8];
+        for (seq, t_us) in [(0u8, u64::MAX - 5), (1, 3), (2, 4)] {
+            let mut s = examples::sample();
+            s.t_us = t_us;
+            bytes.extend(encode(&Message::Sample(s), seq));
+        }
+        let log = read(&bytes);
+        let n = &log.nodes[0];
+        assert_eq!(n.restarts, 1);
+        assert!(n.t_us.windows(2).all(|w| w[1] >= w[0]));
     }
 
     #[test]

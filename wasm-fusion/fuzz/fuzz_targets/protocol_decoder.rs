@@ -1,0 +1,30 @@
+//! The link's frame decoder (`protocol::Decoder`, used by the live worker and the log reader) on
+//! arbitrary bytes in arbitrary chunks: never panics, chunking does not change what decodes, and
+//! every decoded message encodes to a frame that decodes to the same encoding again.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+use wasm_fusion::protocol::{encode, Decoder};
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&k, bytes)) = data.split_first() else { return };
+    let (whole, whole_stats) = Decoder::decode_all(bytes);
+    let mut d = Decoder::new();
+    let mut chunked = Vec::new();
+    for c in bytes.chunks(usize::from(k) + 1) {
+        d.push(c, &mut chunked);
+    }
+    assert_eq!(d.stats, whole_stats);
+    assert_eq!(chunked.len(), whole.len());
+    for (a, b) in chunked.iter().zip(&whole) {
+        assert_eq!(encode(&a.message, a.seq), encode(&b.message, b.seq));
+    }
+    for m in &whole {
+        let frame = encode(&m.message, m.seq);
+        assert_eq!(frame.last(), Some(&0), "a frame ends with its delimiter");
+        assert!(!frame[..frame.len() - 1].contains(&0), "COBS leaves no 0x00 inside a frame");
+        let (again, stats) = Decoder::decode_all(&frame);
+        assert_eq!(stats.errors(), 0, "{:?}", m.message);
+        assert_eq!(again.len(), 1);
+        assert_eq!(encode(&again[0].message, again[0].seq), frame);
+    }
+});
