@@ -68,17 +68,22 @@ describe('app in headless Chromium', () => {
     const lines = await exportCsv();
     expect(lines[0]).toMatch(/^t_s,q_w,q_x,q_y,q_z,yaw_deg,pitch_deg,roll_deg,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z,mag_x,mag_y,mag_z,flags$/);
     expect(lines.length - 1).toBe(11_429);
-    // Drag across the first plot to zoom all plots into a part of the recording; export then holds
-    // exactly that range. (A drag that lands while the page is busy can be missed, as by a user:
-    // drag again. Where the pixels fall in time depends on the layout, so only the range's
-    // consistency is checked, not its exact ends.)
-    const zoomedRange = async () => ((await page.getAttribute('body', 'data-zoom')) ?? '').split(':').map(Number);
+    // Drag across the first plot from 1/3 to 1/2 of its width: all plots zoom to exactly that part
+    // of the time axis drawn (checked to 0.5 % of the span), and export then holds that range. (A
+    // drag that lands while the page is busy can be missed, as by a user: drag again. A late zoom
+    // of a missed-looking drag changes the axis: the expected range is taken from the axis drawn
+    // when each drag starts.)
+    const axis = async () => ((await page.getAttribute('#plots', 'data-axis-s')) ?? '').split(':').map(Number);
+    let expected: number[] = [];
     for (let attempt = 0; attempt < 3; attempt++) {
       await page.waitForTimeout(300);
+      await page.evaluate(() => delete document.body.dataset.zoom);
+      const [lo, hi] = await axis();
+      expected = [lo + ((hi - lo) * 1) / 3, lo + ((hi - lo) * 1) / 2, hi - lo];
       const box = (await page.locator('#plots .u-over').first().boundingBox())!;
-      await page.mouse.move(box.x + box.width * (40 / 120), box.y + box.height / 2);
+      await page.mouse.move(box.x + box.width / 3, box.y + box.height / 2);
       await page.mouse.down();
-      await page.mouse.move(box.x + box.width * (60 / 120), box.y + box.height / 2, { steps: 5 });
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2, { steps: 5 });
       await page.mouse.up();
       const zoomed = await page.waitForFunction(() => document.body.dataset.zoom !== undefined, undefined, { timeout: 3000 }).then(
         () => true,
@@ -86,11 +91,10 @@ describe('app in headless Chromium', () => {
       );
       if (zoomed) break;
     }
-    const [from, to] = await zoomedRange();
-    // A proper part of the 120 s recording (its start is where the drag began).
-    expect(from).toBeGreaterThan(10);
-    expect(to - from).toBeGreaterThan(5);
-    expect(to - from).toBeLessThan(100);
+    const [from, to] = ((await page.getAttribute('body', 'data-zoom')) ?? '').split(':').map(Number);
+    expect(Math.abs(from - expected[0])).toBeLessThan(0.005 * expected[2]);
+    expect(Math.abs(to - expected[1])).toBeLessThan(0.005 * expected[2]);
+    expect(await axis()).toEqual([expect.closeTo(from, 1), expect.closeTo(to, 1)]); // the plots show that range
     const zoomed = await exportCsv();
     const times = zoomed.slice(1).map((l) => Number(l.split(',')[0]));
     expect(times[0]).toBeGreaterThanOrEqual(from);

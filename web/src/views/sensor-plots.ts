@@ -76,11 +76,19 @@ export class SensorPlots {
           drawClear: [(u) => this.drawBands(u)],
           draw: [(u) => drawCursor(u, this.cursorS)],
           setSelect: [(u) => this.zoomFromSelection(u)],
+          setScale: [(u, key) => key === 'x' && this.markRange(u)],
         },
       };
       this.plots.push(new uPlot(opts, this.aligned(chart.key, data), el));
       el.addEventListener('dblclick', () => this.onZoom(-Infinity, Infinity));
     }
+  }
+
+  /** The time axis drawn (s), on the container: what a drag's pixels map to (read by the e2e tests;
+   * every plot shows the same range). */
+  private markRange(u: uPlot): void {
+    const x = u.scales.x;
+    if (x.min !== undefined && x.max !== undefined) this.container.dataset.axisS = `${x.min}:${x.max}`;
   }
 
   /** New envelopes for the range zoomed to (same plots, same sources). */
