@@ -1,4 +1,6 @@
-import { readFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { dropFile, dropFiles, imageDifference, openApp, SCREENSHOT_DIR, type App } from './harness.mjs';
@@ -142,5 +144,27 @@ describe('app in headless Chromium', () => {
     const a = Number(await page.getAttribute('body', 'data-sample'));
     await page.waitForTimeout(300);
     expect(Number(await page.getAttribute('body', 'data-sample'))).not.toBe(a);
+  });
+
+  it('refuses a 2 GB sparse file picked from disk at once, and keeps the current recording playing', async () => {
+    const { page } = app;
+    const dir = mkdtempSync(join(tmpdir(), 'marg-2gb-'));
+    const path = join(dir, 'CARD.IMG');
+    execFileSync('truncate', ['-s', '2G', path]); // 2 GiB of zeros, no disk space used
+    try {
+      const t0 = Date.now();
+      await page.setInputFiles('#open-file', path); // the browser reads it from disk, as a user's pick
+      await page.waitForSelector('body[data-state=error]', { timeout: 30_000 });
+      const ms = Date.now() - t0;
+      expect(await page.textContent('#status')).toMatch(/Could not open CARD\.IMG: the file is neither a module log nor a CSV text file/);
+      console.log(`2 GiB sparse file picked: refused in ${ms} ms`);
+      expect(ms).toBeLessThan(10_000);
+      const a = Number(await page.getAttribute('body', 'data-sample'));
+      await page.waitForTimeout(300);
+      expect(Number(await page.getAttribute('body', 'data-sample'))).not.toBe(a);
+      expect(app.consoleErrors).toEqual([]);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
+    }
   });
 });

@@ -90,6 +90,7 @@ impl Recording {
                 a.bytes_total += b.bytes_total;
                 a.bytes_skipped += b.bytes_skipped;
                 a.truncated_tail |= b.truncated_tail;
+                a.stopped_at = a.stopped_at.or(b.stopped_at);
                 a.ignored_frames += b.ignored_frames;
                 let s = &mut a.stats;
                 let t = b.stats;
@@ -126,7 +127,16 @@ pub enum RecordingReader {
     Sniffing(Vec<u8>),
     Log(LogReader),
     Text(Vec<u8>),
+    /// Not a file the app can open (binary but not a log, or CSV text too large): the reason.
+    /// Further bytes are ignored, so the caller can stop reading.
+    Rejected(String),
 }
+
+/// CSV text is held whole and parsed at the end; BROAD trials are a few MB, an hour at 100 Hz
+/// ≈ 50 MB. Larger text is refused rather than exhausting WASM memory.
+pub const MAX_CSV_BYTES: usize = 512 << 20;
+
+const NOT_A_RECORDING: &str = "the file is neither a module log nor a CSV text file";
 
 impl Default for RecordingReader {
     fn default() -> Self {
@@ -148,7 +158,21 @@ impl RecordingReader {
                 }
             }
             Self::Log(r) => r.push(chunk),
+            Self::Text(t) if t.len() + chunk.len() > MAX_CSV_BYTES => {
+                *self = Self::Rejected(format!("the CSV text is larger than {} MB, more than the app can open", MAX_CSV_BYTES >> 20));
+            }
             Self::Text(t) => t.extend_from_slice(chunk),
+            Self::Rejected(_) => {}
+        }
+    }
+
+    /// Nothing more can come of further bytes (a rejected file, or a log whose sample budget is
+    /// spent): the caller may stop reading.
+    pub fn is_done(&self) -> bool {
+        match self {
+            Self::Rejected(_) => true,
+            Self::Log(r) => r.is_full(),
+            _ => false,
         }
     }
 
@@ -159,6 +183,8 @@ impl RecordingReader {
                 let mut r = LogReader::new();
                 r.push(&head);
                 Self::Log(r)
+            } else if looks_binary(&head) {
+                Self::Rejected(NOT_A_RECORDING.into()) // decided from the head: a 2 GB image is not read through
             } else {
                 Self::Text(head)
             };
@@ -170,16 +196,23 @@ impl RecordingReader {
         match self {
             Self::Log(r) => recording_from_log(r.finish()),
             Self::Text(t) => open_text(&t),
+            Self::Rejected(reason) => Err(reason),
             Self::Sniffing(_) => unreachable!("decide() leaves the sniffing state"),
         }
     }
+}
+
+/// Not text: a NUL byte, or bytes that are not UTF-8 (a sequence cut at the end of the head is
+/// not counted).
+fn looks_binary(head: &[u8]) -> bool {
+    head.contains(&0) || std::str::from_utf8(head).is_err_and(|e| e.error_len().is_some())
 }
 
 fn open_text(bytes: &[u8]) -> Result<Recording, String> {
     if bytes.is_empty() {
         return Err("the file is empty".into());
     }
-    let text = std::str::from_utf8(bytes).map_err(|_| "the file is neither a module log nor a CSV text file".to_string())?;
+    let text = std::str::from_utf8(bytes).map_err(|_| NOT_A_RECORDING.to_string())?;
     let csv = broad_csv::parse(text)?;
     let t0 = csv.t_s[0];
     Ok(Recording {
@@ -241,6 +274,25 @@ fn recording_from_log(log: sd_log::LogFile) -> Result<Recording, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn binary_that_is_not_a_log_is_refused_from_its_head() {
+        let mut r = RecordingReader::new();
+        r.push(&[0u8; 4096]); // a sparse or zeroed file
+        assert!(r.is_done(), "no need to read the rest of it");
+        r.push(&[0u8; 4096]);
+        assert_eq!(r.finish().unwrap_err(), NOT_A_RECORDING);
+        let mut r = RecordingReader::new();
+        r.push(&[0xffu8; 600]);
+        assert!(r.is_done());
+        // Text whose head ends inside a UTF-8 sequence is still text.
+        let mut text = "t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n".repeat(12).into_bytes();
+        text.truncate(511);
+        text.extend_from_slice("µ".as_bytes());
+        let mut r = RecordingReader::new();
+        r.push(&text);
+        assert!(!r.is_done());
+    }
 
     #[test]
     fn opens_csv_and_reports_foreign_files() {

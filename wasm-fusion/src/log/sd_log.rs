@@ -104,9 +104,18 @@ pub struct LogReport {
     pub ignored_frames: u32,
     /// The file ends inside a frame (a power cut, or a copy cut short).
     pub truncated_tail: bool,
+    /// The file held more samples than the reader keeps (`MAX_LOG_SAMPLES`): reading stopped at
+    /// this byte offset (the first frame not kept).
+    pub stopped_at: Option<usize>,
 }
 
 pub const MAX_REPORTED_RANGES: usize = 1000;
+
+/// Samples a log reader keeps, all modules together: ≈ 23 h of one module at 100 Hz, ≈ 450 MB of
+/// log. Samples, physical units and an orientation track take ≈ 140 bytes each in WASM memory,
+/// so this stays near 1.1 GB of the browser's 4 GB limit for WASM; a larger file is opened up to
+/// here and the rest is reported as not read, instead of the tab running out of memory.
+pub const MAX_LOG_SAMPLES: usize = 8_000_000;
 
 /// A whole log file.
 #[derive(Clone, Debug, Default)]
@@ -156,11 +165,21 @@ pub struct LogReader {
     offset: usize,
     /// Node id of the last SAMPLE or STATUS frame.
     last_node: Option<u8>,
+    /// Samples kept so far (all nodes), and at most.
+    samples: usize,
+    sample_limit: usize,
+    /// The sample budget is spent: further bytes are counted, not decoded.
+    full: bool,
 }
 
 impl LogReader {
     pub fn new() -> Self {
-        Self { out: Vec::with_capacity(1), ..Default::default() }
+        Self::with_sample_limit(MAX_LOG_SAMPLES)
+    }
+
+    /// A reader that keeps at most `limit` samples (tests; the app uses `MAX_LOG_SAMPLES`).
+    pub fn with_sample_limit(limit: usize) -> Self {
+        Self { out: Vec::with_capacity(1), sample_limit: limit, ..Default::default() }
     }
 
     /// Bytes pushed so far.
@@ -168,9 +187,18 @@ impl LogReader {
         self.offset
     }
 
+    /// `MAX_LOG_SAMPLES` were read: pushing more bytes does nothing but count them.
+    pub fn is_full(&self) -> bool {
+        self.full
+    }
+
     pub fn push(&mut self, chunk: &[u8]) {
+        if self.full {
+            self.offset += chunk.len();
+            return;
+        }
         let mut start = 0;
-        while start < chunk.len() {
+        while start < chunk.len() && !self.full {
             let Some(p) = chunk[start..].iter().position(|&b| b == 0) else {
                 self.hold(start, &chunk[start..]);
                 break;
@@ -194,7 +222,7 @@ impl LogReader {
 
     /// The file is complete: what is still pending is a frame cut short.
     pub fn finish(mut self) -> LogFile {
-        if self.pending_len > 0 {
+        if self.pending_len > 0 && !self.full {
             self.log.report.truncated_tail = true;
             skip(&mut self.log.report, self.pending_offset, self.pending_len);
         }
@@ -232,6 +260,12 @@ impl LogReader {
             // heard last, so they do not show as lost samples.
             match &d.message {
                 Message::Sample(s) => {
+                    if self.samples == self.sample_limit {
+                        self.full = true;
+                        log.report.stopped_at = Some(offset);
+                        return;
+                    }
+                    self.samples += 1;
                     self.last_node = Some(s.node_id);
                     node(&mut log.nodes, s.node_id).push(d.seq, s)
                 }
@@ -395,6 +429,28 @@ mod tests {
         let n = &log.nodes[0];
         assert_eq!(n.restarts, 1);
         assert!(n.t_us.windows(2).all(|w| w[1] >= w[0]));
+    }
+
+    #[test]
+    fn a_file_over_the_sample_budget_is_read_up_to_it_and_says_where_it_stopped() {
+        let bytes = synthetic_log(300);
+        let whole = read(&bytes);
+        for chunk in [1, 100, bytes.len()] {
+            let mut r = LogReader::with_sample_limit(120);
+            for c in bytes.chunks(chunk) {
+                r.push(c);
+            }
+            assert!(r.is_full());
+            let log = r.finish();
+            assert_eq!(log.nodes[0].len(), 120, "chunk {chunk}");
+            assert_eq!(log.nodes[0].t_us[..], whole.nodes[0].t_us[..120]);
+            let at = log.report.stopped_at.expect("stopped");
+            // It stopped at the 121st sample's frame: the bytes before it hold the header and 120 samples.
+            assert_eq!(read(&bytes[..at]).nodes[0].len(), 120);
+            assert!(!log.report.truncated_tail && log.report.bytes_skipped == 0);
+            assert_eq!(log.report.bytes_total, bytes.len());
+        }
+        assert_eq!(read(&bytes).report.stopped_at, None);
     }
 
     #[test]

@@ -51,6 +51,12 @@ impl RecordingReaderJs {
         self.bytes
     }
 
+    /// Further bytes change nothing (the file was refused, or the sample budget is spent): stop reading.
+    #[wasm_bindgen(getter)]
+    pub fn done(&self) -> bool {
+        self.inner.as_ref().is_some_and(|r| r.is_done())
+    }
+
     /// Open what was pushed. Errors say what is wrong with the file.
     pub fn finish(&mut self) -> Result<RecordingJs, JsError> {
         let reader = self.inner.take().ok_or_else(|| JsError::new("the reader is finished"))?;
@@ -328,6 +334,13 @@ impl RecordingJs {
     #[wasm_bindgen(getter, js_name = framesDropped)]
     pub fn frames_dropped(&self) -> u32 {
         self.inner.report.as_ref().map_or(0, |r| r.stats.errors())
+    }
+
+    /// Reading stopped at this byte offset: the file holds more samples than the app keeps
+    /// (`log::sd_log::MAX_LOG_SAMPLES`); -1 when the whole file was read.
+    #[wasm_bindgen(getter, js_name = stoppedAt)]
+    pub fn stopped_at(&self) -> f64 {
+        self.inner.report.as_ref().and_then(|r| r.stopped_at).map_or(-1.0, |o| o as f64)
     }
 
     /// The file ends inside a frame.

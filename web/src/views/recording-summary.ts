@@ -24,6 +24,12 @@ export function renderSummary(container: HTMLElement, rec: OpenedRecording, modu
     rows.push(['battery', `${(battery[1] / 1000).toFixed(2)} V → ${(battery[battery.length - 1] / 1000).toFixed(2)} V`]);
   }
   let damage = '';
+  if (s.stoppedAtByte >= 0) {
+    damage +=
+      `<div class="warning" data-role="stopped">The file holds more samples than the app can keep in memory: ` +
+      `the first ${rec.modules.reduce((k, x) => k + x.tS.length, 0).toLocaleString('en')} samples were opened, ` +
+      `up to byte ${s.stoppedAtByte.toLocaleString('en')}; the rest of the file was not read.</div>`;
+  }
   if (s.bytesSkipped > 0 || s.truncatedTail) {
     const ranges: string[] = [];
     for (let i = 0; i < Math.min(s.skippedRanges.length, 10); i += 2) {
@@ -31,7 +37,7 @@ export function renderSummary(container: HTMLElement, rec: OpenedRecording, modu
     }
     const more = s.skippedRanges.length > 10 ? `, … (${s.skippedRanges.length / 2} stretches)` : '';
     const what = `${s.framesDropped} frame${s.framesDropped === 1 ? '' : 's'} dropped${s.truncatedTail ? ', the file ends inside a frame' : ''}`;
-    damage =
+    damage +=
       `<div class="warning" data-role="damage">Damaged file: ${s.bytesSkipped.toLocaleString('en')} of ` +
       `${s.bytesTotal.toLocaleString('en')} bytes could not be read (${what})${ranges.length ? `: ${ranges.join(', ')}${more}` : ''}. ` +
       'Everything else was kept.</div>';

@@ -47,6 +47,8 @@ export interface FileSummary {
   skippedRanges: number[];
   framesDropped: number;
   truncatedTail: boolean;
+  /** The file held more samples than the app keeps: reading stopped at this byte (-1: read whole). */
+  stoppedAtByte: number;
   /** Battery: time s, mV, time s, mV, … */
   batteryTimeMv: Float64Array;
 }

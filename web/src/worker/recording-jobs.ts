@@ -30,6 +30,11 @@ export async function readRecording(fusion: Fusion, stream: ReadableStream<Uint8
       if (done) break;
       for (let off = 0; off < value.length; off += CHUNK_BYTES) reader.push(value.subarray(off, off + CHUNK_BYTES));
       onBytes?.(reader.bytesRead);
+      if (reader.done) {
+        // Refused from its head, or the sample budget is spent: the rest of a huge file is not read.
+        await source.cancel();
+        break;
+      }
     }
     return reader.finish();
   } finally {
@@ -72,6 +77,7 @@ export class RecordingSession {
         skippedRanges: Array.from(rec.skippedRanges()),
         framesDropped: rec.framesDropped,
         truncatedTail: rec.truncatedTail,
+        stoppedAtByte: rec.stoppedAt,
         batteryTimeMv: rec.batteryTimeMv(),
       },
       flagNames: fusion.flagNames(),
