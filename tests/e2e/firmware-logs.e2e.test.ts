@@ -12,6 +12,7 @@ import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { dropFile, openApp, SCREENSHOT_DIR, type App } from './harness.mjs';
 import { fusion } from '../web/wasm';
+import { expectCsvMatchesDecoder } from './decoder-check';
 
 const FIRMWARE_SOURCES = [
   'protocol/crc32.c', 'protocol/cobs.c', 'protocol/frame.c', 'protocol/messages.c', 'protocol/encoder.c', 'protocol/decoder.c',
@@ -20,7 +21,6 @@ const FIRMWARE_SOURCES = [
   'hal/host/flash_model.c', 'hal/host/file_block_dev.c',
 ].map((f) => `firmware/src/${f}`);
 const SECONDS = 8;
-const G = 9.80665;
 
 /** Run the firmware's logging session onto a fresh FAT32 image; returns LOG00001.BIN. */
 function firmwareLog(dir: string): Uint8Array {
@@ -95,16 +95,12 @@ describe('a log written by the firmware onto a FAT32 image', () => {
     const rows = lines.slice(1).map((l) => l.split(',').map(Number));
     expect(rows).toHaveLength(samples.length);
 
-    // Row by row against the decoder: time from the device's µs, acceleration from the raw counts
-    // and DEVICE_INFO's scale, the on-board quaternion (sensor-to-NWU) turned into ENU.
-    const t0 = Number(samples[0].t_us);
-    const accScale = (Number(info.acc_mg_per_lsb) / 1000) * G;
+    // Row by row against the decoder: time and acceleration, then the on-board quaternion
+    // (sensor-to-NWU in the file) turned into ENU.
+    expectCsvMatchesDecoder(log, lines);
     const [c, s] = [Math.SQRT1_2, Math.SQRT1_2]; // q_ENU = [cos 45°, 0, 0, sin 45°] ⊗ q_NWU
     samples.forEach((m, k) => {
       const r = rows[k];
-      expect(r[0]).toBeCloseTo((Number(m.t_us) - t0) / 1e6, 5);
-      const acc = m.acc as number[];
-      for (let a = 0; a < 3; a++) expect(r[8 + a]).toBeCloseTo(acc[a] * accScale, 3);
       const q = m.quat_wxyz as number[];
       const enu = [c * q[0] - s * q[3], c * q[1] - s * q[2], c * q[2] + s * q[1], c * q[3] + s * q[0]];
       const sign = Math.sign(enu[0] * r[1] + enu[1] * r[2] + enu[2] * r[3] + enu[3] * r[4]) || 1;

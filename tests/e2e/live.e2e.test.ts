@@ -1,7 +1,7 @@
 // The live view against the real firmware: QEMU netduinoplus2 runs the simulated-sensor image
 // behind the WebSocket bridge of `npm run device`; the app connects to it as the virtual module.
 import { execFileSync } from 'node:child_process';
-import { existsSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import WebSocket from 'ws';
@@ -10,6 +10,7 @@ import {
   imageDifference, openApp, receiveFromDevice, SCREENSHOT_DIR, sendToDevice, SIM_OPCODE, simMotionArgs, simPoseArgs, SIX_POSES, type App,
 } from './harness.mjs';
 import { fusion } from '../web/wasm';
+import { expectCsvMatchesDecoder } from './decoder-check';
 
 const ELF = 'firmware/build/arm/marg-qemu.elf';
 
@@ -88,7 +89,14 @@ describe('live view with the firmware in QEMU', () => {
     expect(samples).toBeGreaterThan(100); // ≈ 2.5 s at the module's rate
     expect(await page.locator('[data-role=damage]').count()).toBe(0);
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-recording-opened.png') });
+    // The recorded file (Download) read by the protocol decoder = the page's CSV export of it.
+    const [csvDownload] = await Promise.all([page.waitForEvent('download'), page.click('#export')]);
+    const csv = readFileSync(await csvDownload.path(), 'utf8').trim().split('\n');
     await page.click('#tab-live');
+    const [logDownload] = await Promise.all([page.waitForEvent('download'), page.click('#live-recordings [data-session] [data-action=download]')]);
+    expect(logDownload.suggestedFilename()).toMatch(/^LIVE-\d{8}-\d{6}-node_\d+\.BIN$/);
+    const decoded = expectCsvMatchesDecoder(new Uint8Array(readFileSync(await logDownload.path())), csv);
+    expect(decoded.length).toBe(samples);
   });
 
   it('shows a banner when the module goes away, reconnects when it is back, and the recording marks the gap', async () => {
