@@ -10,7 +10,7 @@ import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { WebSocketServer } from 'ws';
-import { openApp } from '../tests/e2e/harness.mjs';
+import { openApp, SCREENSHOT_DIR } from '../tests/e2e/harness.mjs';
 
 const repo = resolve(new URL('..', import.meta.url).pathname);
 const dir = join(repo, 'node_modules/.cache/marg-bench');
@@ -83,6 +83,7 @@ async function measure(links) {
         }),
       MEASURE_MS,
     );
+    await page.screenshot({ path: join(SCREENSHOT_DIR, `bench-live-${links}-link${links > 1 ? 's' : ''}.png`) });
     console.log(`\nbench:live — ${result.modules} modules on ${result.linkCount} link${result.linkCount > 1 ? 's' : ''} (${result.rates.join(', ')}), ${MEASURE_MS / 1000} s in headless Chromium (SwiftShader)\n`);
     console.log('| measure | value | target |');
     console.log('|---|---|---|');
