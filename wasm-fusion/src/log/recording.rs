@@ -183,7 +183,7 @@ impl RecordingReader {
                 let mut r = LogReader::new();
                 r.push(&head);
                 Self::Log(r)
-            } else if looks_binary(&head) {
+            } else if looks_binary(&head[..head.len().min(SNIFF_LEN)]) {
                 Self::Rejected(NOT_A_RECORDING.into()) // decided from the head: a 2 GB image is not read through
             } else {
                 Self::Text(head)
@@ -203,7 +203,8 @@ impl RecordingReader {
 }
 
 /// Not text: a NUL byte, or bytes that are not UTF-8 (a sequence cut at the end of the head is
-/// not counted).
+/// not counted). Called on exactly the first `SNIFF_LEN` bytes, so the decision does not depend
+/// on how the file was chunked.
 fn looks_binary(head: &[u8]) -> bool {
     head.contains(&0) || std::str::from_utf8(head).is_err_and(|e| e.error_len().is_some())
 }
@@ -292,6 +293,23 @@ mod tests {
         let mut r = RecordingReader::new();
         r.push(&text);
         assert!(!r.is_done());
+    }
+
+    #[test]
+    fn text_or_binary_is_decided_on_the_same_head_however_the_file_is_chunked() {
+        // Found by the recording_reader fuzz target: NUL bytes after the first 512 bytes made a
+        // whole-file read refuse the file as binary, while a read in 256-byte chunks parsed it as
+        // CSV and reported a bad number.
+        let mut file = "t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n0,0,0,9.8,0,0,0\n".repeat(12).into_bytes();
+        file.truncate(600);
+        file.extend_from_slice(&[0u8; 40]);
+        file.extend_from_slice(b"1,0,0,9.8,0,0,0\n");
+        let whole = open(&file).map(|_| ()).unwrap_err();
+        let mut r = RecordingReader::new();
+        for c in file.chunks(256) {
+            r.push(c);
+        }
+        assert_eq!(r.finish().map(|_| ()).unwrap_err(), whole);
     }
 
     #[test]
