@@ -74,6 +74,7 @@ describe('live view with the firmware in QEMU', () => {
 
   it('records the live stream into IndexedDB and opens the recording as a log', async () => {
     const { page } = app;
+    await page.click('#tab-live'); // a retry after a failure may find the Recordings tab shown
     await page.click('#live-record');
     await page.waitForSelector('body[data-live-recording=recording]');
     await page.waitForTimeout(2500);
@@ -86,8 +87,12 @@ describe('live view with the firmware in QEMU', () => {
     expect(summary).toMatch(/module log/);
     expect(summary).toMatch(/simulated|firmware\s*0\.1\.0/);
     const samples = Number(/samples\s*([\d,]+)/.exec(summary)![1].replace(/,/g, ''));
-    expect(samples).toBeGreaterThan(100); // ≈ 2.5 s at the module's rate
+    // ≈ 2.5 s at the module's rate; QEMU starved of CPU (this machine's other jobs) samples less
+    // often, so the bound is loose: that no frame is missing inside the file is what counts.
+    expect(samples).toBeGreaterThan(50);
+    expect(summary).not.toMatch(/missing/);
     expect(await page.locator('[data-role=damage]').count()).toBe(0);
+    expect(await page.getAttribute('body', 'data-live-recording-error')).toBeNull();
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-recording-opened.png') });
     // The recorded file (Download) read by the protocol decoder = the page's CSV export of it.
     const [csvDownload] = await Promise.all([page.waitForEvent('download'), page.click('#export')]);
@@ -101,6 +106,7 @@ describe('live view with the firmware in QEMU', () => {
 
   it('shows a banner when the module goes away, reconnects when it is back, and the recording marks the gap', async () => {
     const { page } = app;
+    await page.click('#tab-live'); // a retry after a failure may find the Recordings tab shown
     const port = bridge.port;
     await page.click('#live-record');
     await page.waitForSelector('body[data-live-recording=recording]');

@@ -152,9 +152,12 @@ export class LiveRecorder {
 
   /** Write what arrived since the last flush, one chunk per file. */
   flush(): Promise<void> {
-    this.flushing = this.flushing.then(() => this.flushNow()).catch(() => {});
+    this.flushing = this.flushing.then(() => this.flushNow()).catch((err: unknown) => this.onError?.(err instanceof Error ? err : new Error(String(err))));
     return this.flushing;
   }
+
+  /** Called when a chunk could not be stored (storage full, IndexedDB gone): the recording is incomplete. */
+  onError?: (err: Error) => void;
 
   private async flushNow(): Promise<void> {
     const db = await this.database();

@@ -110,6 +110,10 @@ export class LiveView {
       if (session !== undefined && target.dataset.action) this.openRecording(session, target.dataset.action === 'open');
     };
     void this.renderRecordings();
+    this.recorder.onError = (err) => {
+      this.el.status.textContent = `The recording could not be stored (${err.message}): it misses the last second(s). Stop it and free space in the browser.`;
+      document.body.dataset.liveRecordingError = err.message;
+    };
     el.nodes.onclick = (e) => this.onListClick(e);
     el.nodes.onchange = (e) => this.onRename(e.target as HTMLElement);
     el.ports.onclick = (e) => {
