@@ -58,7 +58,7 @@ describe('LiveSession (live worker core)', () => {
     const n = rows.length / L;
     expect(n).toBe(2 * 11_429);
     for (let i = 1; i < n; i++) expect(rows[i * L + LiveRow.tS]).toBeGreaterThan(rows[(i - 1) * L + LiveRow.tS]);
-    expect(rows[(n - 1) * L + LiveRow.tS]).toBeCloseTo(240, 0);
+    expect(rows[(n - 1) * L + LiveRow.tS]).toBeCloseTo(240 + 2, 0); // the restart's marked gap is 2 s, as in log files
     session.free();
   });
 

@@ -9,6 +9,7 @@ use wasm_bindgen::prelude::*;
 use super::protocol::message_object;
 use crate::filters::registry::{build_online, FILTER_NAMES};
 use crate::filters::{MargSample, OrientationFilter};
+use crate::log::sd_log::RESTART_GAP_US;
 use crate::log::physical_units::{onboard_nwu_to_enu, SensorModels, STANDARD_GRAVITY_M_S2};
 use super::fusion::euler_deg_from_quaternions;
 use crate::orientation::{change_earth_frame, EarthFrame, EulerZyx};
@@ -24,7 +25,7 @@ struct LiveNode {
     /// Device time of the node's first sample, µs: the node's time axis starts there.
     t0_us: u64,
     /// Time axis value at `t0_us`, s: after the module restarted (its clock went back), the
-    /// axis goes on from where it was instead of jumping back.
+    /// axis goes on after a marked gap (`RESTART_GAP_US`) instead of jumping back.
     t0_s: f64,
     /// Time axis value of the node's last sample, s.
     last_t_s: f64,
@@ -179,10 +180,10 @@ impl LiveSession {
         let gyr = models.gyr.apply(v(s.gyr));
         let mag = models.mag.apply(v(s.mag));
         if s.t_us < node.last_t_us {
-            // The module restarted: its clock began again at 0. Continue the axis one nominal
-            // step after the last sample (the gap is unknown; the filter sees a short step).
+            // The module restarted: its clock began again at 0. Continue the axis after the
+            // same marked gap as a log file's reader leaves (its real length is unknown).
             node.t0_us = s.t_us;
-            node.t0_s = node.last_t_s + 0.01;
+            node.t0_s = node.last_t_s + RESTART_GAP_US as f64 * 1e-6;
         }
         let t_s = node.t0_s + (s.t_us - node.t0_us) as f64 * 1e-6;
         node.last_t_s = t_s;
