@@ -2,16 +2,13 @@
 // the bridge of `npm run device`; the test moves the simulated sensor with its test commands
 // (poses, turns) while clicking through the wizard like a user, then checks what the module
 // stores.
-import { execFileSync } from 'node:child_process';
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { startDeviceBridge } from '../../firmware/qemu/device-bridge.mjs';
-import { openApp, quatFromAxisAngle, receiveFromDevice, sendToDevice, SCREENSHOT_DIR, SIM_OPCODE, SIX_POSES, simErrorModelArgs, simMotionArgs, simPoseArgs, type App, type PositionName, type SimErrorModel } from './harness.mjs';
+import { openApp, startFirmwareBridge, quatFromAxisAngle, receiveFromDevice, sendToDevice, SCREENSHOT_DIR, SIM_OPCODE, SIX_POSES, simErrorModelArgs, simMotionArgs, simPoseArgs, type App, type PositionName, type SimErrorModel } from './harness.mjs';
 import { fusion } from '../web/wasm';
 
-const ELF = 'firmware/build/arm/marg-qemu.elf';
-type Bridge = Awaited<ReturnType<typeof startDeviceBridge>>;
+type Bridge = Awaited<ReturnType<typeof startFirmwareBridge>>;
 
 let seq = 100;
 const command = (opcode: number, args: Uint8Array) => fusion.encodeCommand(seq++ & 0xff, opcode, args);
@@ -75,8 +72,7 @@ describe('calibration wizard with the firmware in QEMU', () => {
   let app: App;
   let bridge: Bridge;
   beforeAll(async () => {
-    if (!existsSync(ELF)) execFileSync('bash', ['firmware/build.sh'], { stdio: 'ignore' });
-    bridge = await startDeviceBridge({ port: 0 });
+    bridge = await startFirmwareBridge();
     app = await openApp();
     const { page } = app;
     await page.click('#tab-live');

@@ -1,5 +1,6 @@
 import type { BrowserContext, Page } from 'playwright-core';
 import type { ViteDevServer } from 'vite';
+import type { DeviceBridge } from '../../firmware/qemu/device-bridge.mjs';
 
 export const SCREENSHOT_DIR: string;
 
@@ -60,3 +61,6 @@ export type PositionName = 'Z up' | 'Z down' | 'Y up' | 'Y down' | 'X up' | 'X d
 export const SIX_POSES: Readonly<Record<PositionName, [number, number, number, number]>>;
 /** What an ideal accelerometer reads in each position, g. */
 export const SIX_POSE_READINGS_G: Readonly<Record<PositionName, [number, number, number]>>;
+
+/** The firmware's QEMU image behind the `npm run device` bridge (built first if missing). */
+export function startFirmwareBridge(options?: { port?: number; host?: string; icount?: boolean; log?: (m: string) => void }): Promise<DeviceBridge>;

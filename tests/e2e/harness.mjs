@@ -1,11 +1,13 @@
 // Shared set-up for end-to-end tests and browser benchmarks: the app served by Vite's dev server
 // (what `npm start` runs) and Debian's Chromium driven headless by playwright-core.
-import { mkdirSync, mkdtempSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 import { createServer } from 'vite';
 import WebSocket from 'ws';
+import { startDeviceBridge } from '../../firmware/qemu/device-bridge.mjs';
 
 export const SCREENSHOT_DIR = join(process.cwd(), 'tests/e2e/screenshots');
 const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
@@ -173,3 +175,12 @@ export const SIX_POSES = Object.freeze({
 export const SIX_POSE_READINGS_G = Object.freeze({
   'Z up': [0, 0, 1], 'Z down': [0, 0, -1], 'Y up': [0, 1, 0], 'Y down': [0, -1, 0], 'X up': [1, 0, 0], 'X down': [-1, 0, 0],
 });
+
+const QEMU_ELF = 'firmware/build/arm/marg-qemu.elf';
+
+/** The firmware's QEMU image behind the bridge of `npm run device` (the image is built first if
+ * missing); `port` 0 (the default) picks a free one. */
+export async function startFirmwareBridge(options = {}) {
+  if (!existsSync(QEMU_ELF)) execFileSync('bash', ['firmware/build.sh'], { stdio: 'ignore' });
+  return startDeviceBridge({ port: 0, ...options });
+}

@@ -1,20 +1,17 @@
 // The live view against the real firmware: QEMU netduinoplus2 runs the simulated-sensor image
 // behind the WebSocket bridge of `npm run device`; the app connects to it as the virtual module.
-import { execFileSync } from 'node:child_process';
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import WebSocket from 'ws';
-import { startDeviceBridge } from '../../firmware/qemu/device-bridge.mjs';
 import {
-  imageDifference, openApp, receiveFromDevice, SCREENSHOT_DIR, sendToDevice, SIM_OPCODE, simMotionArgs, simPoseArgs, SIX_POSES, type App,
+  imageDifference, openApp, receiveFromDevice, startFirmwareBridge, SCREENSHOT_DIR, sendToDevice, SIM_OPCODE, simMotionArgs, simPoseArgs, SIX_POSES, type App,
 } from './harness.mjs';
 import { fusion } from '../web/wasm';
 import { expectCsvMatchesDecoder } from './decoder-check';
 
-const ELF = 'firmware/build/arm/marg-qemu.elf';
 
-type Bridge = Awaited<ReturnType<typeof startDeviceBridge>>;
+type Bridge = Awaited<ReturnType<typeof startFirmwareBridge>>;
 
 /** Give the device a node id (set_node_id), repeating until its DEVICE_INFO shows it: right after
  * QEMU starts, the firmware may still be booting and miss a command. */
@@ -38,8 +35,7 @@ describe('live view with the firmware in QEMU', () => {
   let app: App;
   let bridge: Bridge;
   beforeAll(async () => {
-    if (!existsSync(ELF)) execFileSync('bash', ['firmware/build.sh'], { stdio: 'ignore' });
-    bridge = await startDeviceBridge({ port: 0 });
+    bridge = await startFirmwareBridge();
     app = await openApp();
   });
   afterAll(async () => {
@@ -116,7 +112,7 @@ describe('live view with the firmware in QEMU', () => {
     expect(await page.isVisible('#live-banner')).toBe(true);
     expect(await page.textContent('#live-banner')).toMatch(/node \d+ \(virtual module \(ws:.*\)\) disconnected: the virtual module went away/);
     const before = Number(await page.getAttribute('body', 'data-live-samples'));
-    bridge = await startDeviceBridge({ port });
+    bridge = await startFirmwareBridge({ port });
     await page.waitForSelector('body[data-live=connected]', { timeout: 30_000 });
     expect(await page.isVisible('#live-banner')).toBe(false);
     await expect.poll(async () => await page.textContent('#live-status'), { timeout: 30_000 }).toMatch(/Streaming/);
@@ -231,7 +227,6 @@ describe('several modules at once, each on its own link (two firmware images in 
   let app: App;
   let bridges: Bridge[] = [];
   beforeAll(async () => {
-    if (!existsSync(ELF)) execFileSync('bash', ['firmware/build.sh'], { stdio: 'ignore' });
     app = await openApp();
   });
   afterAll(async () => {
@@ -246,7 +241,7 @@ describe('several modules at once, each on its own link (two firmware images in 
     const { page } = app;
     // Fresh modules and a fresh page (a retry after a failure starts from scratch).
     await Promise.all(bridges.map((b) => b.close()));
-    bridges = await Promise.all([startDeviceBridge({ port: 0 }), startDeviceBridge({ port: 0 })]);
+    bridges = await Promise.all([startFirmwareBridge(), startFirmwareBridge()]);
     await page.goto(app.url);
     // The second module gets node id 7, as a user sets it (set_node_id) before putting it on a limb.
     await setNodeId(bridges[1].url, 7);
