@@ -409,7 +409,7 @@ static void test_sd_log_session(void **state) {
     assert_non_null(f);
     decoder_t d;
     decoder_init(&d);
-    int c, k = 0, samples = 0;
+    int c, k = 0, samples = 0, statuses = 0;
     uint8_t types[4] = {0};
     while ((c = fgetc(f)) != EOF) {
         msg_t m;
@@ -422,12 +422,18 @@ static void test_sd_log_session(void **state) {
             samples++;
             assert_true(m.u.sample.flags & SAMPLE_LOGGING);
         }
+        if (m.type == MSG_STATUS) {
+            statuses++;
+            assert_int_equal(m.u.status.sd_state, SD_LOGGING);
+            assert_true(m.u.status.battery_mv > 0);
+        }
     }
     fclose(f);
     assert_int_equal(types[0], MSG_LOG_START);
     assert_int_equal(types[1], MSG_DEVICE_INFO);
     assert_int_equal(types[2], MSG_CALIBRATION);
     assert_int_equal(types[3], MSG_SAMPLE);
+    assert_in_range(statuses, 2, 4); /* one a second over 3 s */
     assert_in_range(samples, 299, 301);
     assert_int_equal(decode_stats_errors(&d.stats), 0);
     remove("dev_sd.img");

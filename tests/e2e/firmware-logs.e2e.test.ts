@@ -68,12 +68,9 @@ describe('a log written by the firmware onto a FAT32 image', () => {
     expect(summary).toContain(`firmware0.1.0, serial ${info.serial}`);
     expect(summary).toContain(`${samples.length.toLocaleString('en')} at 100.0 Hz`);
     expect(summary).not.toMatch(/missing|gaps/);
-    // docs/protocol.md has a STATUS every second in SD logs, but the firmware sends STATUS on the
-    // link only (device.c send_status), so its files have no battery track yet; when they do,
-    // the summary must show it.
-    const statuses = frames.filter((m) => m.type === 'status').length;
-    if (statuses >= 2) expect(summary).toMatch(/battery\s*3\.90 V → 3\.90 V/);
-    else expect(summary).not.toMatch(/battery/);
+    // A STATUS every second in the log (docs/protocol.md): the summary shows the battery track.
+    expect(frames.filter((m) => m.type === 'status').length).toBeGreaterThanOrEqual(2);
+    expect(summary).toMatch(/battery\s*3\.90 V → 3\.90 V/);
     expect(await page.locator('[data-role=damage]').count()).toBe(0);
 
     // Play: the replay moves on.

@@ -46,7 +46,7 @@ static void device_info(const device_t *d, msg_device_info_t *i) {
     memcpy(i->serial, d->serial, 12);
 }
 
-static void send_status(device_t *d, uint64_t now_us) {
+static msg_t status_message(const device_t *d, uint64_t now_us) {
     bool logging = d->log && sd_log_is_open(d->log);
     msg_t m = {.type = MSG_STATUS};
     msg_status_t *s = &m.u.status;
@@ -62,6 +62,11 @@ static void send_status(device_t *d, uint64_t now_us) {
                           (d->gyr_offset_stored ? STATUS_GYR_OFFSET_STORED : 0) | (d->cal_default ? STATUS_CAL_DEFAULT : 0) |
                           (d->sim ? STATUS_SIMULATED : 0) | (d->sensor_fault ? STATUS_SENSOR_FAULT : 0));
     s->log_file = logging ? d->log->file_no : 0;
+    return m;
+}
+
+static void send_status(device_t *d, uint64_t now_us) {
+    msg_t m = status_message(d, now_us);
     send(d, &m, false);
 }
 
@@ -275,6 +280,11 @@ void device_poll(device_t *d, uint64_t now_us) {
     if (now_us >= d->next_status_us) {
         d->next_status_us = now_us + DEVICE_STATUS_PERIOD_US;
         if (d->streaming) send_status(d, now_us);
+        /* The log gets a STATUS every second too (docs/protocol.md): its battery and drop track. */
+        if (d->log && sd_log_is_open(d->log)) {
+            msg_t m = status_message(d, now_us);
+            sd_log_write(d->log, &m);
+        }
         if (d->log) sd_log_tick(d->log, now_us);
     }
 }
