@@ -274,6 +274,8 @@ describe('several modules at once, each on its own link (two firmware images in 
     expect(banner).not.toMatch(/left forearm/);
     expect(await page.getAttribute('#live-nodes [data-link]:has([data-module][data-node="0"])', 'data-state')).toBe('lost');
     expect(await page.getAttribute('#live-nodes [data-link]:has([data-module][data-node="7"])', 'data-state')).toBe('streaming');
+    // Bytes that reached the page before the link ended are still decoded: let them land first.
+    await page.waitForTimeout(500);
     const before = await samples(7);
     const lostBefore = await samples(0);
     await page.waitForTimeout(1500);
