@@ -1,5 +1,6 @@
 // Every calibration the wizard made or imported, per module (serial number), kept in IndexedDB:
 // a calibration that could not be sent is not lost, and an earlier one can be sent again.
+import { idbRequest } from '../storage/idb-request';
 
 const DB_NAME = 'marg-calibrations';
 
@@ -19,45 +20,38 @@ export interface HistoryEntry {
   verdict: string;
 }
 
-function request<T>(r: IDBRequest<T>): Promise<T> {
-  return new Promise((resolve, reject) => {
-    r.onsuccess = () => resolve(r.result);
-    r.onerror = () => reject(r.error);
-  });
-}
 
 export class CalibrationHistory {
   private db?: Promise<IDBDatabase>;
 
   private database(): Promise<IDBDatabase> {
-    this.db ??= new Promise((resolve, reject) => {
+    if (!this.db) {
       const r = indexedDB.open(DB_NAME, 1);
       r.onupgradeneeded = () => r.result.createObjectStore('calibrations', { keyPath: 'id', autoIncrement: true }).createIndex('serial', 'serial');
-      r.onsuccess = () => resolve(r.result);
-      r.onerror = () => reject(r.error);
-    });
+      this.db = idbRequest(r);
+    }
     return this.db;
   }
 
   async add(entry: Omit<HistoryEntry, 'id'>): Promise<number> {
     const db = await this.database();
-    return Number(await request(db.transaction('calibrations', 'readwrite').objectStore('calibrations').add(entry)));
+    return Number(await idbRequest(db.transaction('calibrations', 'readwrite').objectStore('calibrations').add(entry)));
   }
 
   async update(entry: HistoryEntry): Promise<void> {
     const db = await this.database();
-    await request(db.transaction('calibrations', 'readwrite').objectStore('calibrations').put(entry));
+    await idbRequest(db.transaction('calibrations', 'readwrite').objectStore('calibrations').put(entry));
   }
 
   /** The module's calibrations, newest first. */
   async list(serial: string): Promise<HistoryEntry[]> {
     const db = await this.database();
-    const all = await request(db.transaction('calibrations').objectStore('calibrations').index('serial').getAll(serial));
+    const all = await idbRequest(db.transaction('calibrations').objectStore('calibrations').index('serial').getAll(serial));
     return (all as HistoryEntry[]).sort((a, b) => b.createdMs - a.createdMs);
   }
 
   async get(id: number): Promise<HistoryEntry | undefined> {
     const db = await this.database();
-    return (await request(db.transaction('calibrations').objectStore('calibrations').get(id))) as HistoryEntry | undefined;
+    return (await idbRequest(db.transaction('calibrations').objectStore('calibrations').get(id))) as HistoryEntry | undefined;
   }
 }

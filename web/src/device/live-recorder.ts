@@ -9,6 +9,7 @@
 // A link that drops out ends its file's current stretch at the last complete frame; when it is
 // back, its file continues from the next frame boundary. The gap shows in the file as missing
 // frames (the module's frame counter) and a jump in device time; the entry counts the gaps.
+import { idbRequest } from '../storage/idb-request';
 
 const DB_NAME = 'marg-recordings';
 const FLUSH_MS = 1000;
@@ -25,12 +26,6 @@ export interface RecordingEntry {
   gaps: number;
 }
 
-function request<T>(r: IDBRequest<T>): Promise<T> {
-  return new Promise((resolve, reject) => {
-    r.onsuccess = () => resolve(r.result);
-    r.onerror = () => reject(r.error);
-  });
-}
 
 function openDb(): Promise<IDBDatabase> {
   const r = indexedDB.open(DB_NAME, 1);
@@ -39,7 +34,7 @@ function openDb(): Promise<IDBDatabase> {
     db.createObjectStore('recordings', { keyPath: 'id', autoIncrement: true });
     db.createObjectStore('chunks', { keyPath: ['recording', 'index'] });
   };
-  return request(r);
+  return idbRequest(r);
 }
 
 /** One link's file while recording. */
@@ -175,7 +170,7 @@ export class LiveRecorder {
       }
       if (f.entry.id === undefined) {
         const { id: _, ...entry } = f.entry;
-        f.entry.id = Number(await request(db.transaction('recordings', 'readwrite').objectStore('recordings').add(entry)));
+        f.entry.id = Number(await idbRequest(db.transaction('recordings', 'readwrite').objectStore('recordings').add(entry)));
       }
       const tx = db.transaction(['chunks', 'recordings'], 'readwrite');
       tx.objectStore('chunks').put({ recording: f.entry.id, index: f.entry.chunks, bytes: chunk });
@@ -191,7 +186,7 @@ export class LiveRecorder {
 
   async list(): Promise<RecordingEntry[]> {
     const db = await this.database();
-    const all = (await request(db.transaction('recordings').objectStore('recordings').getAll())) as RecordingEntry[];
+    const all = (await idbRequest(db.transaction('recordings').objectStore('recordings').getAll())) as RecordingEntry[];
     // Recordings made before sessions existed are sessions of one file.
     return all.map((e) => ({ ...e, session: e.session ?? `#${e.id}`, gaps: e.gaps ?? 0 }));
   }
@@ -199,9 +194,9 @@ export class LiveRecorder {
   /** One recorded file as a log file. */
   async file(id: number): Promise<File> {
     const db = await this.database();
-    const entry = (await request(db.transaction('recordings').objectStore('recordings').get(id))) as RecordingEntry;
+    const entry = (await idbRequest(db.transaction('recordings').objectStore('recordings').get(id))) as RecordingEntry;
     const range = IDBKeyRange.bound([id, 0], [id, Number.MAX_SAFE_INTEGER]);
-    const chunks = (await request(db.transaction('chunks').objectStore('chunks').getAll(range))) as { bytes: Uint8Array }[];
+    const chunks = (await idbRequest(db.transaction('chunks').objectStore('chunks').getAll(range))) as { bytes: Uint8Array }[];
     return new File(chunks.map((c) => c.bytes as Uint8Array<ArrayBuffer>), entry.name, { type: 'application/octet-stream' });
   }
 }
