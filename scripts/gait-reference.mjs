@@ -1,80 +1,48 @@
-// `npm run bench:gait-reference [-- --json]`: gait events from real foot-mounted IMUs against a
-// camera motion-capture reference. The data is gaitmap's example recording (MaD Lab, FAU Erlangen;
-// MIT licence): a healthy subject's 2 × 20 m walk with an IMU on each foot (204.8 Hz, ±16 g,
-// deg/s) and heel strikes (`ic`) and toe offs (`tc`) from the motion-capture system (100 Hz,
-// converted to IMU samples by its authors). It comes inside gaitmap's source package on PyPI,
-// fetched once with pip into node_modules/.cache (a package registry, as every other
-// dependency). Each foot is written as a gait CSV and analysed by `npm run gait`'s binary; its
-// strides are matched to the reference events.
+// `npm run bench:gait-reference [-- --json] [-- --dataset NAME]`: gait events and stride lengths
+// from real foot-mounted IMUs of other labs against their references (scripts/gait-datasets.mjs:
+// which recordings, their placements, sources and licences), per dataset and placement. Each foot
+// of each recording is analysed by `npm run gait`'s binary as a user would (placement found from
+// the data); each reference event is matched to the nearest detected one within 150 ms.
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
+import { gaitDatasets } from './gait-datasets.mjs';
 
 const repo = resolve(new URL('..', import.meta.url).pathname);
-const VERSION = '2.6.0';
-const cache = join(repo, 'node_modules/.cache/gaitmap');
-const data = join(cache, `gaitmap-${VERSION}`, 'example_data');
-const RATE_HZ = 204.8;
+const cache = join(repo, 'node_modules/.cache/gait-reference');
 /** A detected event this close to a reference event is its match, s. */
 const MATCH_S = 0.15;
 
-/** gaitmap's sdist (holds example_data/), downloaded and unpacked once. */
-function fetchData() {
-  if (existsSync(join(data, 'stride_events_sample.csv'))) return;
-  mkdirSync(cache, { recursive: true });
+function gaitBinary() {
+  execFileSync('cargo', ['build', '--quiet', '--release', '--manifest-path', 'wasm-fusion/Cargo.toml', '--bin', 'gait'], {
+    cwd: repo,
+    stdio: ['ignore', 'inherit', 'inherit'],
+  });
+  return join(process.env.CARGO_TARGET_DIR ? resolve(repo, process.env.CARGO_TARGET_DIR) : join(repo, 'wasm-fusion/target'), 'release/gait');
+}
+
+/** The report of one file and the binary's exit code (1 with a reason when nothing was found). */
+function analyse(bin, csv) {
   try {
-    execFileSync('python3', ['-m', 'pip', 'download', `gaitmap==${VERSION}`, '--no-deps', '--no-binary', ':all:', '--quiet', '-d', cache], {
-      stdio: ['ignore', 'ignore', 'inherit'],
-    });
+    return { code: 0, report: JSON.parse(execFileSync(bin, [csv], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] })) };
   } catch (e) {
-    throw new Error(`could not fetch gaitmap ${VERSION}'s source package with pip (python3 -m pip download): ${e.message}`);
+    const out = String(e.stdout ?? '');
+    return { code: e.status ?? -1, report: out.trim().startsWith('{') ? JSON.parse(out) : null, stderr: String(e.stderr ?? '').trim() };
   }
-  const sdist = readdirSync(cache).find((f) => f === `gaitmap-${VERSION}.tar.gz`);
-  if (!sdist) throw new Error(`pip did not leave gaitmap-${VERSION}.tar.gz in ${cache}`);
-  execFileSync('tar', ['xzf', join(cache, sdist), '-C', cache, `gaitmap-${VERSION}/example_data`, `gaitmap-${VERSION}/LICENSE`]);
 }
 
-/** The two feet as gait CSVs (m/s², rad/s); the reference events per foot, s. */
-function prepare(outDir) {
-  const lines = readFileSync(join(data, 'imu_sample.csv'), 'utf8').trim().split('\n');
-  const sensors = lines[0].split(',');
-  const axes = lines[1].split(',');
-  const rows = lines.slice(2).map((l) => l.split(',').map(Number));
-  const files = {};
-  for (const foot of ['left', 'right']) {
-    const col = (axis) => {
-      const i = sensors.findIndex((s, k) => s === `${foot}_sensor` && axes[k] === axis);
-      if (i < 0) throw new Error(`imu_sample.csv has no ${foot}_sensor ${axis}`);
-      return i;
-    };
-    const acc = ['acc_x', 'acc_y', 'acc_z'].map(col);
-    const gyr = ['gyr_x', 'gyr_y', 'gyr_z'].map(col);
-    const out = ['t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z'];
-    for (const r of rows) {
-      const t = r[0] / RATE_HZ;
-      out.push([t.toFixed(6), ...acc.map((i) => r[i]), ...gyr.map((i) => ((r[i] * Math.PI) / 180).toFixed(7))].join(','));
-    }
-    files[foot] = join(outDir, `${foot}.csv`);
-    writeFileSync(files[foot], `${out.join('\n')}\n`);
-  }
-  const ev = readFileSync(join(data, 'stride_events_sample.csv'), 'utf8').trim().split('\n');
-  const head = ev[0].split(',');
-  const at = (r, name) => r[head.indexOf(name)];
-  const reference = { left: { heelStrikesS: [], toeOffsS: [] }, right: { heelStrikesS: [], toeOffsS: [] } };
-  for (const line of ev.slice(1)) {
-    const r = line.split(',');
-    const ref = reference[at(r, 'foot')];
-    for (const name of ['pre_ic', 'ic']) {
-      const t = Number(at(r, name)) / RATE_HZ;
-      if (Number.isFinite(t) && !ref.heelStrikesS.some((x) => Math.abs(x - t) < 1e-6)) ref.heelStrikesS.push(t);
-    }
-    ref.toeOffsS.push(Number(at(r, 'tc')) / RATE_HZ);
-  }
-  for (const ref of Object.values(reference)) ref.heelStrikesS.sort((a, b) => a - b);
-  return { files, reference };
+/** Every heel strike and toe off the report gives: its swings (first and last steps included) or,
+ * for an older report, its strides. */
+function detectedEvents(report) {
+  if (!report) return { hs: [], to: [] };
+  if (Array.isArray(report.swings)) return { hs: report.swings.map((s) => s.heel_strike_s), to: report.swings.map((s) => s.toe_off_s) };
+  const hs = report.strides.map((s) => s.heel_strike_s);
+  const last = report.strides.at(-1)?.next_heel_strike_s;
+  if (Number.isFinite(last)) hs.push(last);
+  return { hs, to: report.strides.map((s) => s.toe_off_s) };
 }
 
-/** Match detected events to reference events (nearest within MATCH_S, one each). */
+/** Match reference events to detected ones (nearest within MATCH_S, one each): signed errors (ms),
+ * the number missed, and detections in the reference's span that match none. */
 function match(detected, reference) {
   const errorsMs = [];
   let missed = 0;
@@ -90,63 +58,143 @@ function match(detected, reference) {
       errorsMs.push(1000 * (detected[best] - r));
     }
   }
-  // Detections inside the span the reference covers that match none (outside it the reference
-  // has no events: the turn and the ends of the walk).
   const [from, to] = [Math.min(...reference) - 0.5, Math.max(...reference) + 0.5];
   const extra = detected.filter((d, i) => !used.has(i) && d >= from && d <= to).length;
-  const abs = errorsMs.map(Math.abs).sort((a, b) => a - b);
-  const median = abs.length ? abs[Math.floor(abs.length / 2)] : NaN;
-  const mean = errorsMs.length ? errorsMs.reduce((a, b) => a + b, 0) / errorsMs.length : NaN;
+  return { reference: reference.length, errorsMs, missed, extra };
+}
+
+const median = (v) => {
+  const a = [...v].sort((x, y) => x - y);
+  return a.length ? (a.length % 2 ? a[(a.length - 1) / 2] : 0.5 * (a[a.length / 2 - 1] + a[a.length / 2])) : NaN;
+};
+const mean = (v) => (v.length ? v.reduce((a, b) => a + b, 0) / v.length : NaN);
+
+function summarise(matches) {
+  const errorsMs = matches.flatMap((m) => m.errorsMs);
+  const reference = matches.reduce((a, m) => a + m.reference, 0);
+  const matched = errorsMs.length;
   return {
-    reference: reference.length,
-    matched: errorsMs.length,
-    missed,
-    extra,
-    medianAbsMs: median,
-    meanMs: mean,
-    maxAbsMs: abs[abs.length - 1] ?? NaN,
+    reference,
+    matched,
+    missed: reference - matched,
+    extra: matches.reduce((a, m) => a + m.extra, 0),
+    foundPct: reference ? (100 * matched) / reference : NaN,
+    medianAbsMs: median(errorsMs.map(Math.abs)),
+    meanMs: mean(errorsMs),
+    maxAbsMs: errorsMs.length ? Math.max(...errorsMs.map(Math.abs)) : NaN,
   };
 }
 
-fetchData();
-const outDir = join(cache, 'csv');
-mkdirSync(outDir, { recursive: true });
-const { files, reference } = prepare(outDir);
-const results = {};
-for (const foot of ['left', 'right']) {
-  const json = execFileSync(
-    'cargo',
-    ['run', '--quiet', '--release', '--manifest-path', 'wasm-fusion/Cargo.toml', '--bin', 'gait', '--', files[foot]],
-    { cwd: repo, encoding: 'utf8', stdio: ['ignore', 'pipe', 'inherit'] },
-  );
-  const report = JSON.parse(json);
-  const hs = report.strides.map((s) => s.heel_strike_s);
-  // A stride's end is the next heel strike: the last one counts too.
-  const last = report.strides.at(-1)?.next_heel_strike_s;
-  if (Number.isFinite(last)) hs.push(last);
-  const to = report.strides.map((s) => s.toe_off_s);
-  results[foot] = {
-    strides: report.strides.length,
-    heelStrike: match(hs, reference[foot].heelStrikesS),
-    toeOff: match(to, reference[foot].toeOffsS),
-  };
+/** Reference strides matched to detected ones by heel strike: length and speed errors. */
+function strideErrors(report, strides) {
+  const found = report?.strides ?? [];
+  const out = { reference: strides.length, lengthPct: [], lengthCm: [], speedPct: [] };
+  for (const r of strides) {
+    const d = found.find((s) => Math.abs(s.heel_strike_s - r.heelStrikeS) < MATCH_S && Math.abs(s.next_heel_strike_s - r.nextHeelStrikeS) < MATCH_S);
+    if (!d || !Number.isFinite(d.stride_length_m)) continue;
+    out.lengthPct.push((100 * (d.stride_length_m - r.lengthM)) / r.lengthM);
+    out.lengthCm.push(100 * (d.stride_length_m - r.lengthM));
+    out.speedPct.push((100 * (d.speed_m_s - r.speedM_S)) / r.speedM_S);
+  }
+  return out;
+}
+
+const inAny = (t, spans) => (spans ?? []).some(([a, b]) => t >= a && t <= b);
+
+const onlyDataset = process.argv.includes('--dataset') ? process.argv[process.argv.indexOf('--dataset') + 1] : undefined;
+const bin = gaitBinary();
+const results = [];
+for (const ds of gaitDatasets(cache)) {
+  if (onlyDataset && ds.name !== onlyDataset) continue;
+  const r = { name: ds.name, placement: ds.placement, reference: ds.reference, source: ds.source, rateHz: ds.rateHz };
+  if (ds.unavailable) {
+    results.push({ ...r, unavailable: ds.unavailable });
+    continue;
+  }
+  const hs = [];
+  const to = [];
+  const strides = { reference: 0, lengthPct: [], lengthCm: [], speedPct: [] };
+  const placements = {};
+  const failures = [];
+  let ambiguous = 0;
+  let gaps = 0;
+  for (const rec of ds.recordings) {
+    const { code, report, stderr } = analyse(bin, rec.csv);
+    if (code !== 0 || !report || report.strides.length === 0) failures.push({ id: rec.id, code, reason: report?.reason ?? stderr });
+    if (report?.placement) placements[report.placement] = (placements[report.placement] ?? 0) + 1;
+    if (report?.swing_direction?.ambiguous) ambiguous++;
+    if (report?.time_gaps?.count > 0) gaps++;
+    const d = detectedEvents(report);
+    // Straight walking only: events inside a turn the reference marks are left out of both.
+    const straight = (v) => v.filter((t) => !inAny(t, rec.turnsS));
+    hs.push(match(straight(d.hs), straight(rec.heelStrikesS)));
+    if (rec.toeOffsS.length) to.push(match(straight(d.to), straight(rec.toeOffsS)));
+    if (rec.strides) {
+      const e = strideErrors(report, rec.strides);
+      strides.reference += e.reference;
+      for (const k of ['lengthPct', 'lengthCm', 'speedPct']) strides[k].push(...e[k]);
+    }
+  }
+  results.push({
+    ...r,
+    recordings: ds.recordings.length,
+    placementsFound: placements,
+    withGaps: gaps,
+    ambiguous,
+    failures,
+    heelStrike: summarise(hs),
+    toeOff: to.length ? summarise(to) : undefined,
+    strides: strides.reference
+      ? {
+          reference: strides.reference,
+          matched: strides.lengthPct.length,
+          lengthMedianAbsPct: median(strides.lengthPct.map(Math.abs)),
+          lengthMedianAbsCm: median(strides.lengthCm.map(Math.abs)),
+          lengthMeanPct: mean(strides.lengthPct),
+          speedMedianAbsPct: median(strides.speedPct.map(Math.abs)),
+          speedMeanPct: mean(strides.speedPct),
+        }
+      : undefined,
+  });
 }
 
 if (process.argv.includes('--json')) {
   console.log(JSON.stringify(results));
 } else {
   const f = (v, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
-  console.log(`\nbench:gait-reference — gaitmap ${VERSION} example walk (real foot IMUs, 204.8 Hz) against motion capture\n`);
-  console.log('| foot | event | reference | matched | missed | extra | median abs error ms | mean error ms | max abs ms |');
-  console.log('|---|---|---|---|---|---|---|---|---|');
-  for (const [foot, r] of Object.entries(results)) {
+  console.log('\nbench:gait-reference — real foot IMUs of other labs against their references (scripts/gait-datasets.mjs)\n');
+  console.log('| dataset | placement (found) | rate Hz | reference | event | events | found % | missed | extra | median abs ms | mean ms | max abs ms |');
+  console.log('|---|---|---|---|---|---|---|---|---|---|---|---|');
+  for (const r of results) {
+    if (r.unavailable) {
+      console.log(`| ${r.name} | ${r.placement} | ${r.rateHz} | ${r.reference} | not available: ${r.unavailable} | | | | | | | |`);
+      continue;
+    }
+    const found = Object.entries(r.placementsFound)
+      .map(([p, n]) => `${p} ${n}`)
+      .join(', ');
     for (const [name, m] of [
       ['heel strike', r.heelStrike],
       ['toe off', r.toeOff],
     ]) {
+      if (!m) continue;
       console.log(
-        `| ${foot} | ${name} | ${m.reference} | ${m.matched} | ${m.missed} | ${m.extra} | ${f(m.medianAbsMs)} | ${f(m.meanMs)} | ${f(m.maxAbsMs)} |`,
+        `| ${r.name} | ${r.placement} (${found || '–'}) | ${r.rateHz} | ${r.reference} | ${name} | ${m.reference} | ${f(m.foundPct)} | ${m.missed} | ${m.extra} | ${f(m.medianAbsMs)} | ${f(m.meanMs)} | ${f(m.maxAbsMs)} |`,
       );
     }
+  }
+  console.log('\n| dataset | strides (matched) | stride length median abs % | median abs cm | mean % | speed median abs % | mean % |');
+  console.log('|---|---|---|---|---|---|---|');
+  for (const r of results.filter((x) => x.strides)) {
+    const s = r.strides;
+    console.log(
+      `| ${r.name} | ${s.reference} (${s.matched}) | ${f(s.lengthMedianAbsPct)} | ${f(s.lengthMedianAbsCm)} | ${f(s.lengthMeanPct)} | ${f(s.speedMedianAbsPct)} | ${f(s.speedMeanPct)} |`,
+    );
+  }
+  console.log('\n| dataset | recordings | with time gaps | swing direction ambiguous | no strides (exit code, reason) |');
+  console.log('|---|---|---|---|---|');
+  for (const r of results.filter((x) => !x.unavailable)) {
+    const fails = r.failures.map((x) => `${x.id} (${x.code}: ${x.reason ?? ''})`).join('; ');
+    console.log(`| ${r.name} | ${r.recordings} | ${r.withGaps} | ${r.ambiguous} | ${r.failures.length}${fails ? `: ${fails}` : ''} |`);
   }
 }

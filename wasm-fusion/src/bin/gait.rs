@@ -1,8 +1,13 @@
 //! `npm run gait -- FILE.csv` — gait events and stride metrics of one foot module, JSON on
 //! stdout; `npm run gait -- --left LEFT.csv --right RIGHT.csv` — both feet (one time base);
-//! `--toe-walking` first counts strides without heel-first contact too; `--shank` analyses a
-//! module on the shank instead of the foot (heel strike and toe off; foot flat and heel off are
-//! not observable there and come out `null`).
+//! `--toe-walking` first counts strides without heel-first contact too; where the module sits
+//! is found from the data, or given: `--placement instep|heel_counter|lateral|foot|shank`
+//! (`--shank` = `--placement shank`: heel strike and toe off; foot flat and heel off are not
+//! observable there and come out `null`).
+//!
+//! Never silently empty: a recording without a stride prints its report with `"strides": []`
+//! and a `"reason"`, says the reason on stderr and exits with 1; an ambiguous swing direction
+//! is said on stderr too (the report carries it in `swing_direction`).
 //!
 //! CSV header `t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z` (s, m/s², rad/s; columns found by name,
 //! others ignored), any mounting of the module on the foot, any rate ≥ 50 Hz. On input that
@@ -11,16 +16,19 @@
 use std::path::Path;
 
 use wasm_fusion::body::bilateral_gait::combine_feet;
+use wasm_fusion::body::foot_placement::Placement;
 use wasm_fusion::body::gait_analysis::{analyse_gait, GaitAnalysis};
-use wasm_fusion::body::gait_events::{GaitEventSettings, Segment};
+use wasm_fusion::body::gait_events::GaitEventSettings;
 use wasm_fusion::json::Json;
 use wasm_fusion::log::broad_csv;
 
 const USAGE: &str = "usage:
-  gait [--toe-walking] [--shank] FILE.csv                          one foot (or shank) module
-  gait [--toe-walking] [--shank] --left LEFT.csv --right RIGHT.csv both feet (or shanks), one time base
+  gait [--toe-walking] [--placement P | --shank] FILE.csv                          one module
+  gait [--toe-walking] [--placement P | --shank] --left LEFT.csv --right RIGHT.csv both feet, one time base
   --toe-walking: count strides whose foot does not land toes up and leave toes down
-  --shank: the module is on the shank (Salarian's rules; no foot flat / heel off: null)
+  --placement P: instep | heel_counter | lateral | foot | shank (default: found from the data)
+  --shank: = --placement shank (Salarian's rules; no foot flat / heel off: null)
+exit code 1: an input error, or no stride found (the report says why in \"reason\")
 CSV header: t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z (s, m/s², rad/s), rate ≥ 50 Hz";
 
 fn fail(code: i32, msg: &str) -> ! {
@@ -55,34 +63,57 @@ fn analyse_file(path: &Path, settings: &GaitEventSettings) -> Result<GaitAnalysi
     analyse_gait(&series, settings).map_err(|e| format!("{name}: {e}"))
 }
 
+/// Say on stderr what the report of `name` carries that a user must not miss.
+fn warn(name: &str, a: &GaitAnalysis) {
+    if let Some(r) = &a.swing_direction.reason {
+        eprintln!("{name}: {r}");
+    }
+    if let Some(r) = &a.reason {
+        eprintln!("{name}: no strides: {r}");
+    }
+}
+
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let (mut toe_walking, mut segment) = (false, Segment::Foot);
+    let (mut toe_walking, mut placement) = (false, None);
     while let Some(flag) = args.first() {
         match flag.as_str() {
             "--toe-walking" => toe_walking = true,
-            "--shank" => segment = Segment::Shank,
+            "--shank" => placement = Some(Placement::Shank),
+            "--placement" => {
+                let name = args.get(1).cloned().unwrap_or_default();
+                placement = Some(Placement::parse(&name).unwrap_or_else(|| fail(2, &format!("unknown placement {name:?}\n{USAGE}"))));
+                args.remove(0);
+            }
             _ => break,
         }
         args.remove(0);
     }
-    let settings = GaitEventSettings { heel_first_contact: !toe_walking, ..GaitEventSettings::for_segment(segment) };
-    let report = match args.as_slice() {
-        [file] if !file.starts_with("--") => analyse_file(Path::new(file), &settings).map(|a| a.to_json()),
+    let base = placement.map_or_else(GaitEventSettings::default, GaitEventSettings::for_placement);
+    let settings = GaitEventSettings { heel_first_contact: !toe_walking, ..base };
+    let (report, empty) = match args.as_slice() {
+        [file] if !file.starts_with("--") => analyse_file(Path::new(file), &settings).map(|a| {
+            warn(file, &a);
+            (a.to_json(), a.strides.is_empty())
+        }),
         [a, left, b, right] if a == "--left" && b == "--right" => {
             analyse_file(Path::new(left), &settings).and_then(|l| {
                 let r = analyse_file(Path::new(right), &settings)?;
-                Ok(Json::Obj(vec![
+                warn(left, &l);
+                warn(right, &r);
+                let json = Json::Obj(vec![
                     ("bilateral".into(), combine_feet(&l.strides, &r.strides).to_json()),
                     ("left".into(), l.to_json()),
                     ("right".into(), r.to_json()),
-                ]))
+                ]);
+                Ok((json, l.strides.is_empty() || r.strides.is_empty()))
             })
         }
         _ => fail(2, USAGE),
-    };
-    match report {
-        Ok(json) => println!("{}", json.pretty()),
-        Err(e) => fail(1, &e),
+    }
+    .unwrap_or_else(|e| fail(1, &e));
+    println!("{}", report.pretty());
+    if empty {
+        std::process::exit(1);
     }
 }

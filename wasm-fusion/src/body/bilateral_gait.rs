@@ -145,6 +145,13 @@ mod tests {
                     pitch_heel_strike_deg: 20.0,
                     pitch_toe_off_deg: -60.0,
                     heel_strike_from_impact: true,
+                    stride_length_m: None,
+                    speed_m_s: None,
+                    max_height_m: None,
+                    heading_change_deg: 0.0,
+                    turn: false,
+                    first: k == 0,
+                    last: k + 1 == n,
                 }
             })
             .collect()

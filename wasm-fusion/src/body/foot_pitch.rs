@@ -11,18 +11,25 @@ use nalgebra::Vector3;
 
 use crate::filters::registry::run_batch;
 use crate::filters::SampleSeries;
-use crate::orientation::EarthFrame;
+use crate::orientation::{EarthFrame, Orientation};
+
+/// The module's orientation (sensor to earth) per sample from `robust_offline` without a
+/// magnetometer: the pitch of any candidate axis is read from these.
+pub fn module_orientations(series: &SampleSeries) -> Result<Vec<Orientation>, String> {
+    let out = run_batch("robust_offline", "", series, EarthFrame::Enu)?;
+    Ok((0..out.len()).map(|i| out.orientation(i)).collect())
+}
 
 /// Pitch per sample, and the "up" it is measured from (unit, sensor frame). `flat` are sample
 /// ranges where the foot is flat (or the shank upright; at least one sample); without any, the
 /// samples turning slower than 0.3 rad/s stand in for them.
 pub fn foot_pitch_deg(
-    series: &SampleSeries,
+    orientations: &[Orientation],
+    gyr_rad_s: &[[f64; 3]],
     axis_sensor: &Vector3<f64>,
     flat: &[std::ops::Range<usize>],
 ) -> Result<(Vec<f64>, Vector3<f64>), String> {
-    let out = run_batch("robust_offline", "", series, EarthFrame::Enu)?;
-    let up_in_sensor = |i: usize| out.orientation(i).inverse() * Vector3::z();
+    let up_in_sensor = |i: usize| orientations[i].inverse() * Vector3::z();
     let mut up = Vector3::zeros();
     for r in flat {
         for i in r.clone() {
@@ -30,9 +37,8 @@ pub fn foot_pitch_deg(
         }
     }
     if up.norm() == 0.0 {
-        for i in 0..series.len() {
-            let g = series.sample(i).gyr_rad_s;
-            if Vector3::from(g).norm() < 0.3 {
+        for (i, g) in gyr_rad_s.iter().enumerate() {
+            if Vector3::from(*g).norm() < 0.3 {
                 up += up_in_sensor(i);
             }
         }
@@ -40,7 +46,7 @@ pub fn foot_pitch_deg(
     let up = up.try_normalize(1e-9).ok_or("no sample where the foot was flat or still")?;
     let forward =
         up.cross(axis_sensor).try_normalize(1e-6).ok_or("the sagittal axis is vertical when the foot is flat")?;
-    Ok(((0..out.len()).map(|i| ((out.orientation(i) * forward).z.clamp(-1.0, 1.0)).asin().to_degrees()).collect(), up))
+    Ok((orientations.iter().map(|q| ((q * forward).z.clamp(-1.0, 1.0)).asin().to_degrees()).collect(), up))
 }
 
 /// Linear interpolation of a per-sample series at time `t_s`.

@@ -11,11 +11,19 @@
 //!   at least `min_swing_peak_rad_s`;
 //! * **toe off**: the minimum of g (fastest toes-down turn) in the `toe_off_search_s` before the
 //!   swing, refined by a parabola through three samples;
-//! * **heel strike**: the onset of the impact: in the window `hs_window_s` around the swing's
-//!   end (the pitch maximum), the first sample whose change of acceleration from the previous
-//!   sample reaches half the window's largest change, minus half a sample (the contact lies
-//!   between the two samples); without a change of at least `min_impact_m_s2` the pitch maximum
-//!   is taken;
+//! * **heel strike**: the heel's contact, the first impact after the terminal-swing deceleration:
+//!   in the window from `hs_window_s.0` before the swing's end (the pitch maximum) to the loading
+//!   response's fastest toes-down turn (the foot rotates about the heel until the forefoot lands:
+//!   that forefoot slap, often the largest impact a module at the back of the shoe sees, comes
+//!   only after it), at most `hs_window_s.1` after the pitch maximum, the first sample whose
+//!   change of acceleration from the previous sample reaches half the window's largest change,
+//!   minus half a sample (the contact lies between the two samples); without a change of at
+//!   least `min_impact_m_s2` the pitch maximum is taken;
+//! * **first and last steps** of a walk (gait initiation from standing, the step into standing
+//!   still) turn the foot less than a step of steady walking (the last one 15–20°, 1.5–2 rad/s):
+//!   a positive lobe of at least `min_end_step_deg` and `min_end_step_peak_rad_s` counts as a
+//!   swing too when it opens or closes a walk: a full swing follows (precedes) it within
+//!   `max_stride_s`, none precedes (follows) it, and the foot is still on the open side;
 //! * **foot flat**: g back above `flat_fraction` of the loading response's minimum; **heel off**:
 //!   the last time before the push-off that g was above `flat_fraction` of its minimum. Without a
 //!   flat phase (running, shuffling) both are absent.
@@ -26,6 +34,8 @@
 //! strike (loading) and at toe off (knee flexion in pre-swing). So toe off is found as for the
 //! foot (the minimum of g before the swing), heel strike is anchored on the minimum of g just
 //! after the swing and then timed by the impact; foot flat and heel off are not observable.
+
+use super::foot_placement::Placement;
 
 /// The segment the module is on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,6 +63,9 @@ impl Segment {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GaitEventSettings {
+    /// Where the module sits; `None`: found from the data ([`super::foot_placement`]), and then
+    /// `segment` and the segment's `hs_window_s` follow from it.
+    pub placement: Option<Placement>,
     pub segment: Segment,
     /// Cut-off of the gyroscope low-pass that finds the swings, Hz.
     pub gyr_lowpass_hz: f64,
@@ -62,9 +75,13 @@ pub struct GaitEventSettings {
     pub gyr_timing_hz: f64,
     pub min_swing_deg: f64,
     pub min_swing_peak_rad_s: f64,
+    /// The smaller turn and peak a first or last step of a walk may have (see the rules).
+    pub min_end_step_deg: f64,
+    pub min_end_step_peak_rad_s: f64,
     pub toe_off_search_s: f64,
     /// Impact search window around the heel strike's anchor (foot: the pitch maximum at the
-    /// swing's end; shank: the rate minimum after the swing), s: (before, after).
+    /// swing's end, and the window ends earlier at the loading response's rate minimum; shank:
+    /// the rate minimum after the swing), s: (before, after).
     pub hs_window_s: (f64, f64),
     /// Shank: the heel strike's rate minimum is searched this long after the swing lobe, s.
     pub shank_hs_search_s: f64,
@@ -84,11 +101,14 @@ pub struct GaitEventSettings {
 impl Default for GaitEventSettings {
     fn default() -> Self {
         Self {
+            placement: None,
             segment: Segment::Foot,
             gyr_lowpass_hz: 8.0,
             gyr_timing_hz: 20.0,
             min_swing_deg: 20.0,
             min_swing_peak_rad_s: 1.5,
+            min_end_step_deg: 8.0,
+            min_end_step_peak_rad_s: 0.8,
             toe_off_search_s: 0.35,
             hs_window_s: (0.06, 0.12),
             shank_hs_search_s: 0.15,
@@ -108,9 +128,16 @@ impl GaitEventSettings {
     /// decelerates hard (changes of 20 m/s² between samples at 50 Hz, as large as the impact's).
     pub fn for_segment(segment: Segment) -> Self {
         match segment {
-            Segment::Foot => Self::default(),
-            Segment::Shank => Self { segment, hs_window_s: (0.04, 0.03), ..Self::default() },
+            Segment::Foot => Self { placement: Some(Placement::Foot), ..Self::default() },
+            Segment::Shank => {
+                Self { placement: Some(Placement::Shank), segment, hs_window_s: (0.04, 0.03), ..Self::default() }
+            }
         }
+    }
+
+    /// The defaults for a module at `placement`.
+    pub fn for_placement(placement: Placement) -> Self {
+        Self { placement: Some(placement), ..Self::for_segment(placement.segment()) }
     }
 }
 
@@ -125,6 +152,11 @@ pub struct SwingEvents {
     /// Foot flat and heel off of the stance after this heel strike.
     pub foot_flat_s: Option<f64>,
     pub heel_off_s: Option<f64>,
+    /// The swing lobe: first sample above zero and first after it at or below, and its turn, °.
+    pub lobe: (usize, usize),
+    pub turn_deg: f64,
+    /// Accepted by the first/last-step rule (a smaller turn than a full swing).
+    pub end_step: bool,
 }
 
 /// Linear interpolation of the time where `g` crosses `level` between samples i−1 and i.
@@ -188,14 +220,46 @@ pub fn detect_swings(
             }
         }
     }
-    let swings: Vec<(usize, usize)> = lobes
-        .into_iter()
-        .filter(|&(a, b)| {
-            let turn: f64 = g_swing[a..b].iter().sum::<f64>() * dt_s;
-            let peak = g_swing[a..b].iter().cloned().fold(0.0, f64::max);
-            turn.to_degrees() >= s.min_swing_deg && peak >= s.min_swing_peak_rad_s
+    let measure = |&(a, b): &(usize, usize)| {
+        let turn: f64 = g_swing[a..b].iter().sum::<f64>() * dt_s;
+        let peak = g_swing[a..b].iter().cloned().fold(0.0, f64::max);
+        (turn.to_degrees(), peak)
+    };
+    let full: Vec<(usize, usize)> = lobes
+        .iter()
+        .copied()
+        .filter(|l| {
+            let (turn, peak) = measure(l);
+            turn >= s.min_swing_deg && peak >= s.min_swing_peak_rad_s
         })
         .collect();
+    // First and last steps: a smaller lobe that opens or closes a walk of full swings, with the
+    // foot still on its open side (at least 0.3 s within 1 s).
+    let still = |from_s: f64, to_s: f64| {
+        let (i0, i1) = (index_at(from_s.max(t_s[0])), index_at(to_s).min(n));
+        let need = (0.3 / dt_s) as usize;
+        let mut run = 0;
+        (i0..i1).any(|i| {
+            run = if g_swing[i].abs() < 0.3 { run + 1 } else { 0 };
+            run >= need
+        })
+    };
+    let mut swings = full.clone();
+    for l in &lobes {
+        let (turn, peak) = measure(l);
+        if full.contains(l) || turn < s.min_end_step_deg || peak < s.min_end_step_peak_rad_s {
+            continue;
+        }
+        let (ta, tb) = (t_s[l.0], t_s[l.1 - 1]);
+        let after = full.iter().any(|f| t_s[f.0] > tb && t_s[f.0] - tb <= s.max_stride_s);
+        let before = full.iter().any(|f| t_s[f.1 - 1] < ta && ta - t_s[f.1 - 1] <= s.max_stride_s);
+        let first = after && !before && still(ta - 1.0, ta);
+        let last = before && !after && still(tb, tb + 1.0);
+        if first || last {
+            swings.push(*l);
+        }
+    }
+    swings.sort();
 
     let mut out: Vec<SwingEvents> = Vec::with_capacity(swings.len());
     // Index of each toe off's minimum (None when the swing had no push-off minimum).
@@ -229,15 +293,34 @@ pub fn detect_swings(
             }
         };
         let w0 = index_at(anchor_s - s.hs_window_s.0).max(a);
-        let w1 = index_at(anchor_s + s.hs_window_s.1).min(next_start);
-        let peak = impact[w0..w1].iter().cloned().fold(0.0, f64::max);
+        let mut w1 = index_at(anchor_s + s.hs_window_s.1).min(next_start);
+        if s.segment == Segment::Foot {
+            // Heel contact comes before the loading response's fastest toes-down turn; the
+            // forefoot slap after it.
+            let from = index_at(anchor_s).min(w1);
+            if let Some((i, _)) = minimum(t_s, g_rad_s, from..w1) {
+                if g_rad_s[i] < 0.0 {
+                    w1 = w1.min(i + 1).max(index_at(anchor_s + 0.02).min(w1));
+                }
+            }
+        }
+        let peak = if w0 < w1 { impact[w0..w1].iter().cloned().fold(0.0, f64::max) } else { 0.0 };
         let (heel_strike_s, from_impact) = if peak >= s.min_impact_m_s2 {
             let i = (w0..w1).find(|&i| impact[i] >= 0.5 * peak).unwrap_or(w0);
             (t_s[i] - 0.5 * dt_s, true)
         } else {
             (anchor_s, false)
         };
-        out.push(SwingEvents { toe_off_s, heel_strike_s, impact: from_impact, foot_flat_s: None, heel_off_s: None });
+        out.push(SwingEvents {
+            toe_off_s,
+            heel_strike_s,
+            impact: from_impact,
+            foot_flat_s: None,
+            heel_off_s: None,
+            lobe: (a, b),
+            turn_deg: measure(&(a, b)).0,
+            end_step: !full.contains(&(a, b)),
+        });
     }
     // Foot flat and heel off of each stance between a heel strike and the next toe off (a
     // shank has no flat phase to see them by).

@@ -7,6 +7,9 @@
 //! * [`limb_session`]: three modules → segment orientations, joint angles, joint positions;
 //! * [`sagittal_axis`], [`gait_events`], [`foot_pitch`], [`gait_analysis`], [`motor_activity`]:
 //!   gait events, strides and activity from one foot (or shank) module, mounted any way round;
+//!   [`gait_time_base`] (gaps in the time stamps), [`foot_placement`] (where the module sits),
+//!   [`swing_direction`] (the swing axis's sign from several cues), [`foot_trajectory`] (stride
+//!   length, speed, clearance by zero-velocity updates);
 //!   [`bilateral_gait`]: both feet together; [`zero_phase_lowpass`]: the filter they smooth with;
 //! * [`bvh_export`], [`session_csv`]: BVH of a limb session, CSV of joint angles and gait events;
 //! * [`track_resample`]: the modules' orientation tracks on one time axis.
@@ -20,13 +23,17 @@ pub mod bilateral_gait;
 pub mod bvh_export;
 pub mod flexion_windows;
 pub mod foot_pitch;
+pub mod foot_placement;
+pub mod foot_trajectory;
 pub mod gait_analysis;
 pub mod gait_events;
+pub mod gait_time_base;
 pub mod joint_angles;
 pub mod limb_session;
 pub mod motor_activity;
 pub mod sagittal_axis;
 pub mod segment_chain;
+pub mod swing_direction;
 pub mod sensor_alignment;
 pub mod session_csv;
 pub mod track_resample;

@@ -6,6 +6,8 @@
 //! sum of squared lobe integrals. A shank's stance is one backward turn about as large as its
 //! swing (it rotates over the planted foot), so there the sign is that of the fastest rate: the
 //! mid-swing peak (4–6 rad/s) is about twice the stance minima (the third moment is positive).
+//! That sign is one cue of several ([`super::swing_direction`] weighs the others): how strongly
+//! it decided is kept as `lobe_balance`.
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
@@ -16,6 +18,9 @@ use super::gait_events::Segment;
 pub struct SagittalAxis {
     pub axis_sensor: Vector3<f64>,
     pub share: f64,
+    /// How clearly the lobes chose the sign, 0…1: (P − N) / (P + N) of the sums of squared lobe
+    /// integrals (a shank: third moment / sum of |g|³).
+    pub lobe_balance: f64,
 }
 
 /// Rates below this are left out of the principal-axis fit (rest, noise, slow sway), rad/s.
@@ -42,7 +47,9 @@ pub fn sagittal_axis(gyr_rad_s: &[[f64; 3]], dt_s: f64, segment: Segment) -> Opt
     let share = eig.eigenvalues[k] / eig.eigenvalues.sum();
     if segment == Segment::Shank {
         let third: f64 = gyr_rad_s.iter().map(|w| Vector3::from(*w).dot(&axis).powi(3)).sum();
-        return Some(SagittalAxis { axis_sensor: if third >= 0.0 { axis } else { -axis }, share });
+        let abs: f64 = gyr_rad_s.iter().map(|w| Vector3::from(*w).dot(&axis).abs().powi(3)).sum();
+        let lobe_balance = if abs > 0.0 { third.abs() / abs } else { 0.0 };
+        return Some(SagittalAxis { axis_sensor: if third >= 0.0 { axis } else { -axis }, share, lobe_balance });
     }
     // Lobes of the rate about the axis: integral of each run of one sign.
     let (mut positive, mut negative, mut lobe) = (0.0, 0.0, 0.0);
@@ -65,5 +72,6 @@ pub fn sagittal_axis(gyr_rad_s: &[[f64; 3]], dt_s: f64, segment: Segment) -> Opt
         lobe += g * dt_s;
     }
     close(lobe);
-    Some(SagittalAxis { axis_sensor: if positive >= negative { axis } else { -axis }, share })
+    let lobe_balance = if positive + negative > 0.0 { (positive - negative).abs() / (positive + negative) } else { 0.0 };
+    Some(SagittalAxis { axis_sensor: if positive >= negative { axis } else { -axis }, share, lobe_balance })
 }
