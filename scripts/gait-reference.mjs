@@ -3,27 +3,19 @@
 // which recordings, their placements, sources and licences), per dataset and placement. Each foot
 // of each recording is analysed by `npm run gait`'s binary as a user would (placement found from
 // the data); each reference event is matched to the nearest detected one within 150 ms.
-import { execFileSync } from 'node:child_process';
 import { join, resolve } from 'node:path';
 import { gaitDatasets } from './gait-datasets.mjs';
+import { runTool } from './run-tool.mjs';
 
 const repo = resolve(new URL('..', import.meta.url).pathname);
 const cache = join(repo, 'node_modules/.cache/gait-reference');
 /** A detected event this close to a reference event is its match, s. */
 const MATCH_S = 0.15;
 
-function gaitBinary() {
-  execFileSync('cargo', ['build', '--quiet', '--release', '--manifest-path', 'wasm-fusion/Cargo.toml', '--bin', 'gait'], {
-    cwd: repo,
-    stdio: ['ignore', 'inherit', 'inherit'],
-  });
-  return join(process.env.CARGO_TARGET_DIR ? resolve(repo, process.env.CARGO_TARGET_DIR) : join(repo, 'wasm-fusion/target'), 'release/gait');
-}
-
-/** The report of one file and the binary's exit code (1 with a reason when nothing was found). */
-function analyse(bin, csv) {
+/** The report of one file and the tool's exit code (1 with a reason when nothing was found). */
+function analyse(csv) {
   try {
-    return { code: 0, report: JSON.parse(execFileSync(bin, [csv], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] })) };
+    return { code: 0, report: JSON.parse(runTool('gait', [csv], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] })) };
   } catch (e) {
     const out = String(e.stdout ?? '');
     return { code: e.status ?? -1, report: out.trim().startsWith('{') ? JSON.parse(out) : null, stderr: String(e.stderr ?? '').trim() };
@@ -102,7 +94,6 @@ function strideErrors(report, strides) {
 const inAny = (t, spans) => (spans ?? []).some(([a, b]) => t >= a && t <= b);
 
 const onlyDataset = process.argv.includes('--dataset') ? process.argv[process.argv.indexOf('--dataset') + 1] : undefined;
-const bin = gaitBinary();
 const results = [];
 for (const ds of gaitDatasets(cache)) {
   if (onlyDataset && ds.name !== onlyDataset) continue;
@@ -119,7 +110,7 @@ for (const ds of gaitDatasets(cache)) {
   let ambiguous = 0;
   let gaps = 0;
   for (const rec of ds.recordings) {
-    const { code, report, stderr } = analyse(bin, rec.csv);
+    const { code, report, stderr } = analyse(rec.csv);
     if (code !== 0 || !report || report.strides.length === 0) failures.push({ id: rec.id, code, reason: report?.reason ?? stderr });
     if (report?.placement) placements[report.placement] = (placements[report.placement] ?? 0) + 1;
     if (report?.swing_direction?.ambiguous) ambiguous++;
