@@ -69,7 +69,8 @@ function gaitmapFeet(file, rateHz, outDir, prefix) {
     const acc = ['acc_x', 'acc_y', 'acc_z'].map(col);
     const gyr = ['gyr_x', 'gyr_y', 'gyr_z'].map(col);
     const text = [HEADER];
-    for (const r of rows) text.push([(r[0] / rateHz).toFixed(6), ...acc.map((i) => r[i]), ...gyr.map((i) => (r[i] * DEG).toFixed(7))].join(','));
+    for (const r of rows)
+      text.push([(r[0] / rateHz).toFixed(6), ...acc.map((i) => r[i]), ...gyr.map((i) => (r[i] * DEG).toFixed(7))].join(','));
     out[foot] = join(outDir, `${prefix}-${foot}.csv`);
     writeFileSync(out[foot], `${text.join('\n')}\n`);
   }
@@ -98,7 +99,8 @@ function markerStrides(heel, heelStrikesS, toeOffsS) {
     const to = toeOffsS.find((t) => t > hs);
     if (to === undefined) return undefined;
     let best;
-    for (let i = Math.ceil(hs * RATE) + 1; i < Math.min(heel.length - 1, to * RATE); i++) if (best === undefined || speed(i) < speed(best)) best = i;
+    for (let i = Math.ceil(hs * RATE) + 1; i < Math.min(heel.length - 1, to * RATE); i++)
+      if (best === undefined || speed(i) < speed(best)) best = i;
     return best;
   };
   const strides = [];
@@ -167,7 +169,13 @@ function gaitmap4x10(outDir) {
       hs.add(Number(start));
       hs.add(Number(end));
     }
-    return { id: `gaitmap-4x10 ${foot}`, foot, csv: files[foot], heelStrikesS: [...hs].sort((a, b) => a - b).map((i) => i / RATE_HZ), toeOffsS: [] };
+    return {
+      id: `gaitmap-4x10 ${foot}`,
+      foot,
+      csv: files[foot],
+      heelStrikesS: [...hs].sort((a, b) => a - b).map((i) => i / RATE_HZ),
+      toeOffsS: [],
+    };
   });
   return {
     name: 'gaitmap-4x10',
@@ -181,7 +189,11 @@ function gaitmap4x10(outDir) {
 
 /** The IPOL folder, if present. */
 export function ipolDir() {
-  const candidates = [process.env.GAIT_IPOL_DIR, join(repo, '../shared/gait/ipol-2023/GaitData')].filter(Boolean);
+  const candidates = [
+    process.env.GAIT_IPOL_DIR,
+    join(repo, 'node_modules/.cache/ipol_dataset_1/GaitData'),
+    join(repo, '../shared/gait/ipol-2023/GaitData'),
+  ].filter(Boolean);
   return candidates.find((d) => existsSync(join(d, '1-1.json')));
 }
 
@@ -194,7 +206,8 @@ function ipolInstep(outDir) {
     rateHz: 100,
     source: 'Voisard et al., IPOL 2023 (GitHub CyrilVoisard/ipol_dataset_1; AGPL-3.0)',
   };
-  if (!dir) return { ...base, unavailable: 'its GaitData folder is not at $GAIT_IPOL_DIR or ../shared/gait/ipol-2023/GaitData', recordings: [] };
+  if (!dir)
+    return { ...base, unavailable: 'its GaitData folder is not at $GAIT_IPOL_DIR or ../shared/gait/ipol-2023/GaitData', recordings: [] };
   const recordings = [];
   const codes = readdirSync(dir)
     .filter((f) => /^\d+-\d+\.json$/.test(f))
@@ -202,32 +215,36 @@ function ipolInstep(outDir) {
     .sort((a, b) => a.localeCompare(b, 'en', { numeric: true }));
   for (const code of codes) {
     // Python wrote the metadata: an unknown weight is a bare NaN, which JSON has not.
-    const meta = JSON.parse(readFileSync(join(dir, `${code}.json`), "utf8").replace(/\bNaN\b/g, "null"));
+    const meta = JSON.parse(readFileSync(join(dir, `${code}.json`), 'utf8').replace(/\bNaN\b/g, 'null'));
     for (const [foot, key, suffix] of [
       ['left', 'LeftFootEvents', 'lf'],
       ['right', 'RightFootEvents', 'rf'],
     ]) {
-      const lines = readFileSync(join(dir, `${code}_${suffix}.txt`), 'utf8').trim().split('\n');
+      const lines = readFileSync(join(dir, `${code}_${suffix}.txt`), 'utf8')
+        .trim()
+        .split('\n');
       const head = lines[1].split('\t');
       const col = (n) => head.indexOf(n);
       const [pc, ax, ay, az, gx, gy, gz] = ['PacketCounter', 'Acc_X', 'Acc_Y', 'Acc_Z', 'Gyr_X', 'Gyr_Y', 'Gyr_Z'].map(col);
       const rows = lines.slice(2).map((l) => l.split('\t').map(Number));
       const p0 = rows[0][pc];
+      // The events count 100 Hz packets from the first one (not rows: with the dropped packets
+      // left out, rows drift up to 0.3 s from them; the packet counts line up with the walk).
       // Time from the packet counter: a dropped packet is a gap in time, not a shorter walk.
       const text = [HEADER];
       for (const r of rows) text.push([((r[pc] - p0) / 100).toFixed(3), r[ax], r[ay], r[az], r[gx], r[gy], r[gz]].join(','));
       const csv = join(outDir, `ipol-${code}-${foot}.csv`);
       writeFileSync(csv, `${text.join('\n')}\n`);
-      // Footsteps [toe off, heel strike] in 100 Hz samples from the first packet.
+      // Footsteps [toe off, heel strike].
       const steps = meta[key];
-      const [turnFrom, turnTo] = meta.UTurnBoundaries.map((i) => i / 100);
+      const [turnFrom, turnTo] = meta.UTurnBoundaries;
       recordings.push({
         id: `ipol ${code} ${foot}`,
         foot,
         csv,
         toeOffsS: steps.map((s) => s[0] / 100),
         heelStrikesS: steps.map((s) => s[1] / 100),
-        turnsS: [[turnFrom, turnTo]],
+        turnsS: [[turnFrom / 100, turnTo / 100]],
       });
     }
   }

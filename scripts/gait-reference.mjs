@@ -82,7 +82,9 @@ function strideErrors(report, strides) {
   const found = report?.strides ?? [];
   const out = { reference: strides.length, lengthPct: [], lengthCm: [], speedPct: [] };
   for (const r of strides) {
-    const d = found.find((s) => Math.abs(s.heel_strike_s - r.heelStrikeS) < MATCH_S && Math.abs(s.next_heel_strike_s - r.nextHeelStrikeS) < MATCH_S);
+    const d = found.find(
+      (s) => Math.abs(s.heel_strike_s - r.heelStrikeS) < MATCH_S && Math.abs(s.next_heel_strike_s - r.nextHeelStrikeS) < MATCH_S,
+    );
     if (!d || !Number.isFinite(d.stride_length_m)) continue;
     out.lengthPct.push((100 * (d.stride_length_m - r.lengthM)) / r.lengthM);
     out.lengthCm.push(100 * (d.stride_length_m - r.lengthM));
@@ -109,6 +111,7 @@ for (const ds of gaitDatasets(cache)) {
   const failures = [];
   let ambiguous = 0;
   let gaps = 0;
+  const perRecording = [];
   for (const rec of ds.recordings) {
     const { code, report, stderr } = analyse(rec.csv);
     if (code !== 0 || !report || report.strides.length === 0) failures.push({ id: rec.id, code, reason: report?.reason ?? stderr });
@@ -120,6 +123,12 @@ for (const ds of gaitDatasets(cache)) {
     const straight = (v) => v.filter((t) => !inAny(t, rec.turnsS));
     hs.push(match(straight(d.hs), straight(rec.heelStrikesS)));
     if (rec.toeOffsS.length) to.push(match(straight(d.to), straight(rec.toeOffsS)));
+    perRecording.push({
+      id: rec.id,
+      placement: report?.placement,
+      heelStrike: summarise([hs.at(-1)]),
+      toeOff: rec.toeOffsS.length ? summarise([to.at(-1)]) : undefined,
+    });
     if (rec.strides) {
       const e = strideErrors(report, rec.strides);
       strides.reference += e.reference;
@@ -133,6 +142,7 @@ for (const ds of gaitDatasets(cache)) {
     withGaps: gaps,
     ambiguous,
     failures,
+    perRecording,
     heelStrike: summarise(hs),
     toeOff: to.length ? summarise(to) : undefined,
     strides: strides.reference
@@ -154,7 +164,9 @@ if (process.argv.includes('--json')) {
 } else {
   const f = (v, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
   console.log('\nbench:gait-reference — real foot IMUs of other labs against their references (scripts/gait-datasets.mjs)\n');
-  console.log('| dataset | placement (found) | rate Hz | reference | event | events | found % | missed | extra | median abs ms | mean ms | max abs ms |');
+  console.log(
+    '| dataset | placement (found) | rate Hz | reference | event | events | found % | missed | extra | median abs ms | mean ms | max abs ms |',
+  );
   console.log('|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (const r of results) {
     if (r.unavailable) {

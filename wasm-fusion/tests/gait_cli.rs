@@ -80,9 +80,21 @@ fn gait_cli_shank() {
         strides.iter().zip(&sim.strides).map(|(s, t)| s["toe_off_s"].as_f64().unwrap() - t.toe_off_s).collect();
     assert!(median_abs_ms(hs.clone()) <= 20.0 && median_abs_ms(to.clone()) <= 20.0, "HS {hs:?} TO {to:?}");
     assert!(strides[0]["foot_flat_s"].is_null() && strides[0]["heel_off_s"].is_null(), "not observable from a shank");
-    // Without --shank the same file is read as a foot, and says so.
-    let (_, stdout, _) = run(&[&path]);
-    assert_eq!(serde_json::from_str::<serde_json::Value>(&stdout).unwrap()["segment"], "foot");
+    // Without --shank the same file is read as a foot, and says so, with a warning that the
+    // module never stood still (a shank is never assumed).
+    let (_, stdout, stderr) = run(&[&path]);
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["segment"], "foot");
+    assert_eq!(json["placement_source"], "found");
+    assert!(
+        json["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("--placement shank")),
+        "{json}"
+    );
+    assert!(stderr.contains("--placement shank"), "{stderr}");
+    // --placement shank is --shank.
+    let (code, stdout, _) = run(&[std::path::Path::new("--placement"), std::path::Path::new("shank"), &path]);
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!((code, json["segment"].as_str(), json["placement_source"].as_str()), (0, Some("shank"), Some("given")));
 }
 
 #[test]
@@ -143,4 +155,84 @@ fn gait_cli_explains_bad_input() {
     let (code, _, stderr) = run(&[std::path::Path::new("--toe-walking")]);
     assert_eq!(code, 2);
     assert!(stderr.contains("usage"));
+}
+
+/// The walk's CSV without the data rows `drop` says to leave out (0 = the first data row).
+fn without_rows(csv: &str, drop: impl Fn(usize) -> bool) -> String {
+    let mut lines = csv.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for (i, l) in lines.enumerate() {
+        if !drop(i) {
+            out.push_str(l);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+#[test]
+fn gait_cli_uses_the_true_time_steps_of_dropped_packets() {
+    // A wireless module's dropped packets: 1–3 samples missing every 0.4–0.5 s, and one gap of
+    // 0.6 s (too long to bridge) in the middle of the walk.
+    let sim = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 61));
+    let long_gap = 1200..1260;
+    let csv = without_rows(&sim.to_csv(), |i| i % 47 < 1 + i / 47 % 3 || long_gap.contains(&i));
+    let (code, stdout, stderr) = run(&[&temp_file("gaps.csv", &csv)]);
+    assert_eq!(code, 0, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let gaps = &json["time_gaps"];
+    assert!(gaps["count"].as_f64().unwrap() > 40.0, "{gaps}");
+    assert_eq!(gaps["unbridged"], 1.0, "{gaps}");
+    let longest = gaps["longest_s"].as_f64().unwrap();
+    assert!((longest - 0.61).abs() < 0.015, "{gaps}");
+    let dropped = gaps["strides_dropped"].as_f64().unwrap() as usize;
+    assert!((1..=2).contains(&dropped), "the strides across the long gap: {gaps}");
+    // Every true stride clear of the long gap is found (and none across it is reported), its
+    // events where they were.
+    let strides = json["strides"].as_array().unwrap();
+    let (gap_from_s, gap_to_s) = (sim.t_s[long_gap.start - 1], sim.t_s[long_gap.end]);
+    let clear: Vec<_> = sim
+        .strides
+        .iter()
+        .filter(|x| x.next_heel_strike_s + 0.1 < gap_from_s || x.heel_strike_s - 0.1 > gap_to_s)
+        .collect();
+    assert!(clear.len() >= sim.strides.len() - 2);
+    for x in &clear {
+        assert!(
+            strides.iter().any(|s| (s["heel_strike_s"].as_f64().unwrap() - x.heel_strike_s).abs() < 0.05),
+            "stride at {} s not found",
+            x.heel_strike_s
+        );
+    }
+    assert_eq!(strides.len(), clear.len(), "{gaps}");
+    let hs: Vec<f64> = strides
+        .iter()
+        .map(|s| {
+            let t = s["heel_strike_s"].as_f64().unwrap();
+            sim.strides.iter().map(|x| t - x.heel_strike_s).min_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap()
+        })
+        .collect();
+    assert!(median_abs_ms(hs.clone()) <= 20.0, "HS {hs:?}");
+}
+
+#[test]
+fn gait_cli_never_silently_empty() {
+    // One step, then standing: a swing is found, a stride (two heel strikes) not: the report
+    // has "strides": [] and a reason, stderr says it, and the exit code is 1.
+    let sim = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 62));
+    let end = sim.strides[0].heel_strike_s + 0.3;
+    let keep = sim.t_s.iter().position(|&t| t >= end).unwrap();
+    let csv = without_rows(&sim.to_csv(), |i| i >= keep);
+    let still: String = (0..600)
+        .map(|k| {
+            let t = sim.t_s[keep - 1] + (k + 1) as f64 * 0.01;
+            format!("{t:.6},0.1,0.2,9.8,0.001,0,0.002\n")
+        })
+        .collect();
+    let (code, stdout, stderr) = run(&[&temp_file("one-step.csv", &format!("{csv}{still}"))]);
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(code, 1, "{stdout}");
+    assert_eq!(json["strides"].as_array().unwrap().len(), 0);
+    let reason = json["reason"].as_str().unwrap();
+    assert!(!reason.is_empty() && stderr.contains(reason), "{reason} / {stderr}");
 }

@@ -68,6 +68,9 @@ fn warn(name: &str, a: &GaitAnalysis) {
     if let Some(r) = &a.swing_direction.reason {
         eprintln!("{name}: {r}");
     }
+    for w in &a.warnings {
+        eprintln!("{name}: {w}");
+    }
     if let Some(r) = &a.reason {
         eprintln!("{name}: no strides: {r}");
     }
@@ -82,7 +85,9 @@ fn main() {
             "--shank" => placement = Some(Placement::Shank),
             "--placement" => {
                 let name = args.get(1).cloned().unwrap_or_default();
-                placement = Some(Placement::parse(&name).unwrap_or_else(|| fail(2, &format!("unknown placement {name:?}\n{USAGE}"))));
+                placement = Some(
+                    Placement::parse(&name).unwrap_or_else(|| fail(2, &format!("unknown placement {name:?}\n{USAGE}"))),
+                );
                 args.remove(0);
             }
             _ => break,

@@ -1,17 +1,22 @@
 //! Where the module sits, found from the data (or given: `--placement`): on the shank or on the
 //! foot, and where on the foot.
 //!
-//! * **Foot or shank**: a foot stands still in every stance (foot flat, ~25–35 % of a stride);
-//!   a shank never does while walking (it rotates over the planted foot at ~1 rad/s through
-//!   stance). The share of walking time spent in short still periods (`MAX_STILL_RATE_RAD_S`,
-//!   60 ms … 1 s; longer ones are standing) tells them apart: ≥ `MIN_FOOT_STILL_SHARE` is a foot.
+//! * **Foot or shank**: a foot stands still in every stance (foot flat); a shank never does
+//!   while walking (it rotates over the planted foot at ~1 rad/s through stance). The least
+//!   rotation rate of each stance (a 0.1 s mean, between two fast runs), its lower tercile over
+//!   the walk, is ≤ 0.43 rad/s on every real foot here (IPOL 2023, gaitmap) and ≥ 0.40 rad/s on
+//!   the simulated shank: too close to decide by, so a shank is never assumed (it is given:
+//!   `--placement shank`), and a "foot" at or above `MAX_FOOT_STANCE_RATE_RAD_S` is reported
+//!   with a warning that it looks like a shank. (The share of time spent still does not work: a
+//!   fast walk's foot flat lasts only ~0.15 s, broken into pieces by any still threshold.)
 //! * **Where on the foot**: from the module's z axis, taken to be normal to its case (the IMU
 //!   chip's z axis is normal to the board it is soldered on, as in our module, Xsens MTw,
-//!   NilsPod, Shimmer), against the foot's axes found while walking: along the vertical of the
-//!   foot-flat phases → on the instep (top of the foot); along the medio-lateral (swing) axis →
-//!   on the lateral (or medial) side of the shoe; along the forward axis → on the heel counter
-//!   (the back of the shoe). Further than `MAX_AXIS_ANGLE_DEG` from all three: `foot`, place not
-//!   known. The events use the same rules everywhere (heel contact told from the forefoot slap by
+//!   NilsPod, Shimmer), against the foot's axes found while walking: within
+//!   `MAX_INSTEP_TILT_DEG` of the vertical of the foot-flat phases → on the instep (top of the
+//!   foot, which slopes: its modules are tilted 20–60°); else along the medio-lateral (swing)
+//!   axis → on the lateral (or medial) side of the shoe; along the forward axis → on the heel
+//!   counter (the back of the shoe); further than `MAX_AXIS_ANGLE_DEG` from both: `foot`, place
+//!   not known. The events use the same rules everywhere (heel contact told from the forefoot slap by
 //!   the foot's rotation, not by where the module is); the placement is reported so the figures
 //!   can be compared per placement, as the module's place changes what it measures.
 
@@ -60,92 +65,88 @@ impl Placement {
     }
 }
 
-/// Rates below this count as still, rad/s.
-const MAX_STILL_RATE_RAD_S: f64 = 0.5;
-/// Still periods this long count (shorter: a turning point of the rotation), s.
-const MIN_STILL_S: f64 = 0.06;
-/// Still periods longer than this are standing, not a stance of walking, s.
-const MAX_STANCE_STILL_S: f64 = 1.0;
-/// A sample belongs to walking when a rate above this lies within `WALKING_SPAN_S`.
-const WALKING_RATE_RAD_S: f64 = 2.0;
-const WALKING_SPAN_S: f64 = 1.0;
-/// Walking time spent still that makes a foot.
-pub const MIN_FOOT_STILL_SHARE: f64 = 0.1;
-/// Largest angle of the module's z axis from a foot axis that names the placement, degrees.
-const MAX_AXIS_ANGLE_DEG: f64 = 35.0;
+/// Rates above this are a swing (a foot's and a shank's swing peaks reach 4–10 rad/s), rad/s.
+const SWING_RATE_RAD_S: f64 = 2.0;
+/// Two swings further apart than this are not consecutive strides (standing between), s.
+const MAX_STANCE_S: f64 = 2.0;
+/// Window over which the least rate of a stance is averaged, s.
+const STILL_WINDOW_S: f64 = 0.1;
+/// A median least stance rate below this makes a foot, rad/s.
+pub const MAX_FOOT_STANCE_RATE_RAD_S: f64 = 0.5;
+/// Largest tilt of the module's z axis from the vertical on the instep, degrees (halfway
+/// between the instep's usual 40° and the 90° of the shoe's upright back and sides).
+const MAX_INSTEP_TILT_DEG: f64 = 65.0;
+/// Largest angle of the module's z axis from the medio-lateral (forward) axis on the side (back)
+/// of the shoe, degrees.
+const MAX_AXIS_ANGLE_DEG: f64 = 40.0;
 
-/// Share of walking time (standing left out) spent in the short still periods of stances.
-pub fn stance_still_share(gyr_lp_rad_s: &[[f64; 3]], dt_s: f64) -> f64 {
-    let n = gyr_lp_rad_s.len();
+/// The least rotation rate of the stances of a walk: between each two swings (runs faster than
+/// `SWING_RATE_RAD_S`, at most `MAX_STANCE_S` apart) the least `STILL_WINDOW_S` mean of the rate,
+/// and of those the lower tercile (a stride also has short dips between its fast runs, around
+/// toe off and heel strike: they are not the stance). A foot stands still at foot flat, a shank
+/// keeps rotating over the planted foot. `None` without two consecutive swings.
+pub fn stance_least_rate_rad_s(gyr_lp_rad_s: &[[f64; 3]], dt_s: f64) -> Option<f64> {
     let rate: Vec<f64> = gyr_lp_rad_s.iter().map(|w| Vector3::from(*w).norm()).collect();
-    // Walking: within WALKING_SPAN_S of a fast rotation (a running window of the last fast sample).
-    let span = (WALKING_SPAN_S / dt_s).ceil() as usize;
-    let mut walking = vec![false; n];
-    let mut last_fast: Option<usize> = None;
-    for i in 0..n {
-        if rate[i] > WALKING_RATE_RAD_S {
-            last_fast = Some(i);
-        }
-        walking[i] = last_fast.is_some_and(|j| i - j <= span);
-    }
-    last_fast = None;
-    for i in (0..n).rev() {
-        if rate[i] > WALKING_RATE_RAD_S {
-            last_fast = Some(i);
-        }
-        walking[i] |= last_fast.is_some_and(|j| j - i <= span);
-    }
-    let (min_len, max_len) = ((MIN_STILL_S / dt_s).round() as usize, (MAX_STANCE_STILL_S / dt_s).round() as usize);
-    let (mut still, mut total, mut run) = (0usize, 0usize, 0usize);
-    for i in 0..=n {
-        let is_still = i < n && rate[i] < MAX_STILL_RATE_RAD_S;
-        if is_still {
-            run += 1;
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    let mut i = 0;
+    while i < rate.len() {
+        if rate[i] <= SWING_RATE_RAD_S {
+            i += 1;
             continue;
         }
-        // A still run ended before sample i: samples i-run..i.
-        if run > 0 {
-            let inside = (i - run..i).filter(|&k| walking[k]).count();
-            // Longer runs are standing: not walking time at all.
-            if run <= max_len {
-                total += inside;
-                if run >= min_len {
-                    still += inside;
-                }
+        let start = i;
+        while i < rate.len() && rate[i] > SWING_RATE_RAD_S {
+            i += 1;
+        }
+        runs.push((start, i));
+    }
+    let w = ((STILL_WINDOW_S / dt_s).round() as usize).max(1);
+    let max_gap = (MAX_STANCE_S / dt_s).round() as usize;
+    let mut least: Vec<f64> = runs
+        .windows(2)
+        .filter(|p| p[1].0 - p[0].1 <= max_gap && p[1].0 - p[0].1 >= w)
+        .map(|p| {
+            let r = &rate[p[0].1..p[1].0];
+            let mut sum: f64 = r[..w].iter().sum();
+            let mut best = sum;
+            for k in w..r.len() {
+                sum += r[k] - r[k - w];
+                best = best.min(sum);
             }
-            run = 0;
-        }
-        if i < n && walking[i] {
-            total += 1;
-        }
+            best / w as f64
+        })
+        .collect();
+    if least.is_empty() {
+        return None;
     }
-    if total == 0 {
-        0.0
-    } else {
-        still as f64 / total as f64
-    }
+    least.sort_by(f64::total_cmp);
+    Some(least[least.len() / 3])
 }
 
-/// The segment from the still share.
-pub fn segment_from_still_share(share: f64) -> Segment {
-    if share >= MIN_FOOT_STILL_SHARE {
-        Segment::Foot
-    } else {
-        Segment::Shank
+/// The segment from the least stance rate (a foot without a measure: the usual case).
+pub fn segment_from_stance_rate(least_rate_rad_s: Option<f64>) -> Segment {
+    match least_rate_rad_s {
+        Some(r) if r >= MAX_FOOT_STANCE_RATE_RAD_S => Segment::Shank,
+        _ => Segment::Foot,
     }
 }
 
 /// Where on the foot, from the module's z axis against the foot's vertical (`up_sensor`) and
 /// medio-lateral axis (`axis_sensor`), both unit vectors in the sensor frame; and the angle,
-/// degrees, between z and the axis that named it.
+/// degrees, between z and the axis that named it. The instep slopes (its module is tilted
+/// 20–60° forward, IPOL 2023's 220 recordings), the shoe's back and sides stand nearly upright:
+/// z within `MAX_INSTEP_TILT_DEG` of the vertical is the instep, else the nearer of the
+/// medio-lateral and forward axes within `MAX_AXIS_ANGLE_DEG` names the side or the back.
 pub fn placement_on_foot(up_sensor: &Vector3<f64>, axis_sensor: &Vector3<f64>) -> (Placement, f64) {
     let forward = up_sensor.cross(axis_sensor).normalize();
-    let z = Vector3::z();
-    let candidates =
-        [(Placement::Instep, up_sensor.dot(&z)), (Placement::Lateral, axis_sensor.dot(&z)), (Placement::HeelCounter, forward.dot(&z))];
-    let (p, c) = candidates.into_iter().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())).unwrap();
-    let angle = c.abs().clamp(0.0, 1.0).acos().to_degrees();
-    (if angle <= MAX_AXIS_ANGLE_DEG { p } else { Placement::Foot }, angle)
+    let angle = |v: &Vector3<f64>| v.dot(&Vector3::z()).abs().clamp(0.0, 1.0).acos().to_degrees();
+    let tilt = angle(up_sensor);
+    if tilt <= MAX_INSTEP_TILT_DEG {
+        return (Placement::Instep, tilt);
+    }
+    let (lateral, back) = (angle(axis_sensor), angle(&forward));
+    let (p, a) = if lateral <= back { (Placement::Lateral, lateral) } else { (Placement::HeelCounter, back) };
+    (if a <= MAX_AXIS_ANGLE_DEG { p } else { Placement::Foot }, a)
 }
 
 #[cfg(test)]
@@ -160,8 +161,16 @@ mod tests {
         assert_eq!(placement_on_foot(&Vector3::x(), &Vector3::z()).0, Placement::Lateral);
         // z along forward (up × ml): on the back (or front) of the shoe.
         assert_eq!(placement_on_foot(&Vector3::y(), &Vector3::x()).0, Placement::HeelCounter);
-        let oblique = Vector3::new(1.0, 1.0, 1.0).normalize();
-        let other = Vector3::new(1.0, -1.0, 0.0).normalize();
-        assert_eq!(placement_on_foot(&oblique, &other).0, Placement::Foot);
+        // An instep module tilted 40° forward (the slope of the instep) is still on the instep.
+        let tilted = Vector3::new(40f64.to_radians().sin(), 0.0, 40f64.to_radians().cos());
+        assert_eq!(placement_on_foot(&tilted, &ml).0, Placement::Instep);
+        // z 70° from up and 48° from both the medio-lateral and the forward axis: on the foot,
+        // place unknown. (Foot frame: up x, medio-lateral y, forward z = x × y; `v` is the
+        // module's z in it.)
+        let c = 70f64.to_radians().cos();
+        let v = Vector3::new(c, ((1.0 - c * c) / 2.0).sqrt(), ((1.0 - c * c) / 2.0).sqrt());
+        let q = nalgebra::UnitQuaternion::rotation_between(&v, &Vector3::z()).unwrap();
+        let (p, angle) = placement_on_foot(&(q * Vector3::x()), &(q * Vector3::y()));
+        assert_eq!(p, Placement::Foot, "{angle}°");
     }
 }

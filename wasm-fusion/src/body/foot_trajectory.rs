@@ -159,7 +159,7 @@ mod tests {
         // z(u) = rise (1 − cos 2πu)/2 peaks at `rise`.
         assert!((s.max_height_m - rise).abs() < 0.005, "{s:?}");
         assert!((s.heading_change_deg - 30.0).abs() < 0.5, "{s:?}");
-        // Moving all along: no zero-velocity instant.
-        assert_eq!(zero_velocity_index(&gyr, dt, 40..100), None);
+        // Turning at 0.9–1.05 rad/s all along mid-swing: no zero-velocity instant.
+        assert_eq!(zero_velocity_index(&gyr, dt, 60..80), None);
     }
 }

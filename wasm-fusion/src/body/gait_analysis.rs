@@ -7,7 +7,7 @@
 use nalgebra::Vector3;
 
 use super::foot_pitch::{foot_pitch_deg, module_orientations, value_at};
-use super::foot_placement::{placement_on_foot, segment_from_still_share, stance_still_share, Placement};
+use super::foot_placement::{placement_on_foot, segment_from_stance_rate, stance_least_rate_rad_s, Placement};
 use super::foot_trajectory::{stride_trajectory, zero_velocity_index, StrideTrajectory};
 use super::gait_events::{detect_swings, GaitEventSettings, Segment, SwingEvents};
 use super::gait_time_base::{even_samples, EvenSamples, TimeGap, MAX_BRIDGED_GAP_S};
@@ -27,6 +27,10 @@ pub const MIN_DURATION_S: f64 = 3.0;
 pub const TURN_DEG: f64 = 20.0;
 /// Stance shares (heel strike → toe off) that a right swing direction gives, %.
 const PLAUSIBLE_STANCE_PCT: (f64, f64) = (45.0, 82.0);
+/// Stance shares a stride of walking can have, %: walking has double support, so stance > 50 %
+/// (healthy 58–64 %, pathological gait up to ~85 %); the margin allows for event timing errors.
+/// Outside: not a stride of walking (leg swings while standing, a reversed swing direction).
+const WALKING_STANCE_PCT: (f64, f64) = (35.0, 90.0);
 /// Forward travel per stride that votes fully, m.
 const CLEAR_TRAVEL_M: f64 = 0.3;
 
@@ -81,8 +85,9 @@ pub struct GaitAnalysis {
     pub placement: Placement,
     /// Whether the placement was found from the data (else given).
     pub placement_found: bool,
-    /// Share of walking time the module stood still (what tells a foot from a shank).
-    pub still_share: f64,
+    /// The stances' least rotation rate (lower tercile), rad/s: what tells a foot, still at foot
+    /// flat, from a shank ([`super::foot_placement`]); `None` without two consecutive swings.
+    pub stance_least_rate_rad_s: Option<f64>,
     pub rate_hz: f64,
     /// The foot's medio-lateral axis in the sensor frame (positive = toes up) and the share of
     /// the rotation about it.
@@ -96,6 +101,12 @@ pub struct GaitAnalysis {
     pub strides: Vec<Stride>,
     /// Why there are no strides (`None` when there are).
     pub reason: Option<String>,
+    /// What a user must not miss about the analysis (e.g. a foot module that looks like a shank's).
+    pub warnings: Vec<String>,
+    /// Stride candidates left out: not landing toes up and leaving toes down; a stance share no
+    /// walking has (`WALKING_STANCE_PCT`).
+    pub rejected_not_heel_first: usize,
+    pub rejected_stance: usize,
     pub time_gaps: TimeGaps,
     /// Foot pitch (or shank inclination) per recorded sample, degrees.
     pub pitch_deg: Vec<f64>,
@@ -131,6 +142,10 @@ fn standing_ranges(gyr_rad_s: &[[f64; 3]], dt_s: f64) -> Vec<std::ops::Range<usi
     out
 }
 
+/// A stride candidate before the heel-first rule: (swing index, stance %, pitch at heel strike,
+/// pitch at toe off).
+type Pair = (usize, f64, f64, f64);
+
 /// Everything one candidate swing direction gives: its swings, pitch, strides and the cues.
 struct Candidate {
     axis: Vector3<f64>,
@@ -138,7 +153,7 @@ struct Candidate {
     pitch_deg: Vec<f64>,
     up: Vector3<f64>,
     /// Stride candidates before the heel-first rule: (swing index, stance %, pitch HS, pitch TO).
-    pairs: Vec<(usize, f64, f64, f64)>,
+    pairs: Vec<Pair>,
     trajectories: Vec<Option<StrideTrajectory>>,
 }
 
@@ -168,10 +183,11 @@ impl Signals<'_> {
         let (even, s) = (self.even, &self.settings);
         let sagittal = |w: &[f64; 3]| Vector3::from(*w).dot(&axis);
         let g_swing: Vec<f64> = self.gyr_lp.iter().map(sagittal).collect();
-        let g_timing: Vec<f64> = zero_phase_lowpass3(&even.gyr_rad_s, even.dt_s, s.gyr_timing_hz.min(0.35 * even.rate_hz))
-            .iter()
-            .map(sagittal)
-            .collect();
+        let g_timing: Vec<f64> =
+            zero_phase_lowpass3(&even.gyr_rad_s, even.dt_s, s.gyr_timing_hz.min(0.35 * even.rate_hz))
+                .iter()
+                .map(sagittal)
+                .collect();
         let swings = detect_swings(&even.t_s, &g_swing, &g_timing, &even.acc_m_s2, even.dt_s, s);
         let flat: Vec<std::ops::Range<usize>> = match s.segment {
             Segment::Foot => swings
@@ -181,12 +197,16 @@ impl Signals<'_> {
                 .collect(),
             Segment::Shank => standing_ranges(&self.gyr_lp, even.dt_s),
         };
-        let (pitch_deg, up) = foot_pitch_deg(&self.orientations, &even.gyr_rad_s, &axis, &flat)?;
+        let (mut pitch_deg, up) = foot_pitch_deg(&self.orientations, &even.gyr_rad_s, &axis, &flat)?;
+        if s.segment == Segment::Foot {
+            level_at_foot_flat(&mut pitch_deg, &flat);
+        }
         let mut pairs = Vec::new();
         for j in 0..swings.len().saturating_sub(1) {
             let (this, next) = (&swings[j], &swings[j + 1]);
             let stride_time_s = next.heel_strike_s - this.heel_strike_s;
-            if stride_time_s < s.min_stride_s || stride_time_s > s.max_stride_s || next.toe_off_s <= this.heel_strike_s {
+            if stride_time_s < s.min_stride_s || stride_time_s > s.max_stride_s || next.toe_off_s <= this.heel_strike_s
+            {
                 continue;
             }
             let stance_pct = 100.0 * (next.toe_off_s - this.heel_strike_s) / stride_time_s;
@@ -201,7 +221,9 @@ impl Signals<'_> {
                 pairs
                     .iter()
                     .map(|&(j, ..)| match (zv[j], zv[j + 1]) {
-                        (Some(a), Some(b)) => stride_trajectory(&even.acc_m_s2, &even.gyr_rad_s, even.dt_s, a, b, &forward),
+                        (Some(a), Some(b)) => {
+                            stride_trajectory(&even.acc_m_s2, &even.gyr_rad_s, even.dt_s, a, b, &forward)
+                        }
                         _ => None,
                     })
                     .collect()
@@ -212,17 +234,57 @@ impl Signals<'_> {
     }
 }
 
+/// A foot is flat in mid-stance: its pitch there is 0 by definition. The pitch from the
+/// orientation filter drifts where the gyroscope cannot be trusted (a long gap in the time
+/// stamps, a bias); a baseline through its values at the middle of each flat phase (linear in
+/// between, constant beyond the first and last) is taken off, as a zero-velocity update does for
+/// the velocity.
+fn level_at_foot_flat(pitch_deg: &mut [f64], flat: &[std::ops::Range<usize>]) {
+    let mut knots: Vec<(usize, f64)> = flat
+        .iter()
+        .map(|r| (r.start + r.end) / 2)
+        .filter(|&i| i < pitch_deg.len())
+        .map(|i| (i, pitch_deg[i]))
+        .collect();
+    knots.sort_by_key(|k| k.0);
+    knots.dedup_by_key(|k| k.0);
+    let Some((&first, &last)) = knots.first().zip(knots.last()) else {
+        return;
+    };
+    let mut k = 0;
+    for (i, p) in pitch_deg.iter_mut().enumerate() {
+        while k + 1 < knots.len() && knots[k + 1].0 <= i {
+            k += 1;
+        }
+        let base = if i <= first.0 {
+            first.1
+        } else if i >= last.0 {
+            last.1
+        } else {
+            let ((i0, p0), (i1, p1)) = (knots[k], knots[k + 1]);
+            p0 + (p1 - p0) * (i - i0) as f64 / (i1 - i0) as f64
+        };
+        *p -= base;
+    }
+}
+
 /// Votes of one candidate (`plus`) against its reverse (`minus`) on the cues that compare them.
-fn compare(plus: &Candidate, minus: &Candidate, gyr_lp: &[[f64; 3]], dt_s: f64, segment: Segment) -> Vec<(&'static str, f64)> {
-    let fraction = |c: &Candidate, f: &dyn Fn(&(usize, f64, f64, f64)) -> bool| {
+fn compare(
+    plus: &Candidate,
+    minus: &Candidate,
+    gyr_lp: &[[f64; 3]],
+    dt_s: f64,
+    segment: Segment,
+) -> Vec<(&'static str, f64)> {
+    let fraction = |c: &Candidate, f: &dyn Fn(&Pair) -> bool| {
         if c.pairs.is_empty() {
             0.0
         } else {
             c.pairs.iter().filter(|p| f(p)).count() as f64 / c.pairs.len() as f64
         }
     };
-    let plausible = |p: &(usize, f64, f64, f64)| (PLAUSIBLE_STANCE_PCT.0..=PLAUSIBLE_STANCE_PCT.1).contains(&p.1);
-    let heel_first = |p: &(usize, f64, f64, f64)| p.2 > 0.0 && p.3 < 0.0;
+    let plausible = |p: &Pair| (PLAUSIBLE_STANCE_PCT.0..=PLAUSIBLE_STANCE_PCT.1).contains(&p.1);
+    let heel_first = |p: &Pair| p.2 > 0.0 && p.3 < 0.0;
     let mut votes = vec![
         ("stance share", fraction(plus, &plausible) - fraction(minus, &plausible)),
         ("heel first", fraction(plus, &heel_first) - fraction(minus, &heel_first)),
@@ -273,11 +335,21 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
     }
     let dt_s = even.dt_s;
     let gyr_lp = zero_phase_lowpass3(&even.gyr_rad_s, dt_s, settings.gyr_lowpass_hz);
-    let still_share = stance_still_share(&gyr_lp, dt_s);
+    let stance_least_rate_rad_s = stance_least_rate_rad_s(&gyr_lp, dt_s);
+    // A shank is never assumed: a foot is, unless given (the least stance rate overlaps between
+    // real feet, up to 0.43 rad/s in IPOL 2023, and the simulated shank, from 0.40 rad/s); a
+    // recording without a still stance is said to look like a shank's.
     let (mut placement, placement_found) = match settings.placement {
         Some(p) => (p, false),
-        None => (if segment_from_still_share(still_share) == Segment::Shank { Placement::Shank } else { Placement::Foot }, true),
+        None => (Placement::Foot, true),
     };
+    let mut warnings = Vec::new();
+    if placement.segment() == Segment::Foot && segment_from_stance_rate(stance_least_rate_rad_s) == Segment::Shank {
+        warnings.push(format!(
+            "the module never stood still in a stance (least rate {:.2} rad/s): if it is on the shank, give the placement shank (--placement shank)",
+            stance_least_rate_rad_s.unwrap_or(f64::NAN)
+        ));
+    }
     let segment = placement.segment();
     let hs_window_s = match settings.placement {
         Some(_) => settings.hs_window_s,
@@ -288,16 +360,22 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
         .ok_or_else(|| format!("no walking found: the {} never turned faster than 1 rad/s", segment.name()))?;
     let (acc_f32, gyr_f32) = even.flat_f32();
     let orientations = module_orientations(&SampleSeries::new(&even.t_s, &acc_f32, &gyr_f32, &[])?)?;
-    let signals = Signals { even: &even, gyr_lp, orientations, settings };
+    let mut signals = Signals { even: &even, gyr_lp, orientations, settings };
     let plus = signals.candidate(axis.axis_sensor)?;
     let minus = signals.candidate(-axis.axis_sensor)?;
     let mut votes = vec![("lobes", axis.lobe_balance)];
     votes.extend(compare(&plus, &minus, &signals.gyr_lp, dt_s, segment));
     let (take_plus, swing_direction) = weigh(&votes);
-    let chosen = if take_plus { plus } else { minus };
+    let mut chosen = if take_plus { plus } else { minus };
     if placement_found && placement == Placement::Foot {
         placement = placement_on_foot(&chosen.up, &chosen.axis).0;
+        // Found on the heel counter: its events again, with that placement's heel-strike rule.
+        if placement == Placement::HeelCounter {
+            signals.settings.impact_before_loading_turn = true;
+            chosen = signals.candidate(chosen.axis)?;
+        }
     }
+    let settings = signals.settings;
 
     let Candidate { axis: axis_sensor, swings, pitch_deg, up, pairs, trajectories } = chosen;
     let t = &even.t_s;
@@ -308,9 +386,11 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
         let (a, b) = (signals.index_at(from_s), signals.index_at(to_s));
         (a..b.min(t.len())).map(|i| yaw_rate[i]).sum::<f64>().to_degrees() * dt_s
     };
-    let first_of_walk = |j: usize| j == 0 || swings[j].heel_strike_s - swings[j - 1].heel_strike_s > settings.max_stride_s;
-    let last_of_walk =
-        |j: usize| j + 1 == swings.len() || swings[j + 1].heel_strike_s - swings[j].heel_strike_s > settings.max_stride_s;
+    let first_of_walk =
+        |j: usize| j == 0 || swings[j].heel_strike_s - swings[j - 1].heel_strike_s > settings.max_stride_s;
+    let last_of_walk = |j: usize| {
+        j + 1 == swings.len() || swings[j + 1].heel_strike_s - swings[j].heel_strike_s > settings.max_stride_s
+    };
     let swing_kinds = (0..swings.len())
         .map(|j| match (first_of_walk(j), last_of_walk(j)) {
             (true, true) => "single",
@@ -323,10 +403,15 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
         TimeGaps { gaps: even.gaps.clone(), repeated_time_stamps: even.repeated_time_stamps, strides_dropped: 0 };
     let mut strides = Vec::new();
     let mut not_heel_first = 0;
+    let mut not_walking = 0;
     for (&(j, stance_pct, pitch_heel_strike_deg, pitch_toe_off_deg), trajectory) in pairs.iter().zip(&trajectories) {
         let (this, next) = (&swings[j], &swings[j + 1]);
         if settings.heel_first_contact && !(pitch_heel_strike_deg > 0.0 && pitch_toe_off_deg < 0.0) {
             not_heel_first += 1;
+            continue;
+        }
+        if !(WALKING_STANCE_PCT.0..=WALKING_STANCE_PCT.1).contains(&stance_pct) {
+            not_walking += 1;
             continue;
         }
         if even.crosses_unbridged_gap(this.heel_strike_s - 0.1, next.heel_strike_s + 0.1) {
@@ -375,6 +460,14 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
                 settings.min_stride_s,
                 settings.max_stride_s
             )
+        } else if not_heel_first + not_walking == pairs.len() && not_walking > 0 {
+            format!(
+                "{} stride(s) found, {not_heel_first} not landing toes up and leaving toes down, {not_walking} with a stance outside {}–{} % of the stride (not walking){}",
+                pairs.len(),
+                WALKING_STANCE_PCT.0,
+                WALKING_STANCE_PCT.1,
+                swing_direction.reason.as_ref().map_or(String::new(), |r| format!("; {r}"))
+            )
         } else if not_heel_first == pairs.len() {
             format!(
                 "{} stride(s) found, none landing toes up and leaving toes down (heel-first rule): toe walking (--toe-walking), or {}",
@@ -396,7 +489,7 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
         segment,
         placement,
         placement_found,
-        still_share,
+        stance_least_rate_rad_s,
         rate_hz,
         sagittal_axis_sensor: axis_sensor,
         sagittal_share: axis.share,
@@ -405,6 +498,9 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
         swing_kinds,
         strides,
         reason,
+        warnings,
+        rejected_not_heel_first: not_heel_first,
+        rejected_stance: not_walking,
         time_gaps,
         pitch_deg: even.recorded_index.iter().map(|&i| pitch_deg[i]).collect(),
         up_sensor: up,
@@ -473,9 +569,17 @@ impl GaitAnalysis {
             ("segment".into(), Json::Str(self.segment.name().into())),
             ("placement".into(), Json::Str(self.placement.name().into())),
             ("placement_source".into(), Json::Str(if self.placement_found { "found" } else { "given" }.into())),
-            ("still_share".into(), Json::Num(self.still_share)),
+            ("stance_least_rate_rad_s".into(), opt(self.stance_least_rate_rad_s)),
             ("strides".into(), Json::Arr(self.strides.iter().map(Stride::to_json).collect())),
             ("reason".into(), self.reason.clone().map_or(Json::Null, Json::Str)),
+            ("warnings".into(), Json::Arr(self.warnings.iter().cloned().map(Json::Str).collect())),
+            (
+                "strides_rejected".into(),
+                Json::Obj(vec![
+                    ("not_heel_first".into(), Json::Num(self.rejected_not_heel_first as f64)),
+                    ("stance_not_walking".into(), Json::Num(self.rejected_stance as f64)),
+                ]),
+            ),
             ("stride_count".into(), Json::Num(self.strides.len() as f64)),
             ("straight_stride_count".into(), Json::Num(self.straight_strides().count() as f64)),
             ("turn_stride_count".into(), Json::Num(self.strides.iter().filter(|s| s.turn).count() as f64)),

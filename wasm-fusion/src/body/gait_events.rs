@@ -12,18 +12,21 @@
 //! * **toe off**: the minimum of g (fastest toes-down turn) in the `toe_off_search_s` before the
 //!   swing, refined by a parabola through three samples;
 //! * **heel strike**: the heel's contact, the first impact after the terminal-swing deceleration:
-//!   in the window from `hs_window_s.0` before the swing's end (the pitch maximum) to the loading
-//!   response's fastest toes-down turn (the foot rotates about the heel until the forefoot lands:
-//!   that forefoot slap, often the largest impact a module at the back of the shoe sees, comes
-//!   only after it), at most `hs_window_s.1` after the pitch maximum, the first sample whose
+//!   in the window from `hs_window_s.0` before the swing's end (the pitch maximum) to
+//!   `hs_window_s.1` after it — for a module on the heel counter only up to the loading
+//!   response's fastest toes-down turn (`impact_before_loading_turn`: the foot rotates about the
+//!   heel until the forefoot lands, and that forefoot slap, the largest impact a module at the
+//!   back of the shoe sees, comes only after it) — the first sample whose
 //!   change of acceleration from the previous sample reaches half the window's largest change,
 //!   minus half a sample (the contact lies between the two samples); without a change of at
 //!   least `min_impact_m_s2` the pitch maximum is taken;
 //! * **first and last steps** of a walk (gait initiation from standing, the step into standing
 //!   still) turn the foot less than a step of steady walking (the last one 15–20°, 1.5–2 rad/s):
 //!   a positive lobe of at least `min_end_step_deg` and `min_end_step_peak_rad_s` counts as a
-//!   swing too when it opens or closes a walk: a full swing follows (precedes) it within
-//!   `max_stride_s`, none precedes (follows) it, and the foot is still on the open side;
+//!   swing too when it opens or closes a walk: a full swing of a walk (two or more full swings,
+//!   each within `max_stride_s` of the next) follows (precedes) it within `max_stride_s`, none
+//!   precedes (follows) it, and the foot is still on the open side (0.3 s within 1 s). Foot only:
+//!   a shank's first and last swings are as large as the others;
 //! * **foot flat**: g back above `flat_fraction` of the loading response's minimum; **heel off**:
 //!   the last time before the push-off that g was above `flat_fraction` of its minimum. Without a
 //!   flat phase (running, shuffling) both are absent.
@@ -63,8 +66,8 @@ impl Segment {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GaitEventSettings {
-    /// Where the module sits; `None`: found from the data ([`super::foot_placement`]), and then
-    /// `segment` and the segment's `hs_window_s` follow from it.
+    /// Where the module sits; `None`: on the foot, where found from the data
+    /// ([`super::foot_placement`]); `segment` and its `hs_window_s` follow from the placement.
     pub placement: Option<Placement>,
     pub segment: Segment,
     /// Cut-off of the gyroscope low-pass that finds the swings, Hz.
@@ -93,6 +96,12 @@ pub struct GaitEventSettings {
     /// swing-like lobes too. Switch off for toe walking. For a shank: it lands tilted forward
     /// (ankle ahead of the knee) and leaves tilted back.
     pub heel_first_contact: bool,
+    /// Foot: the heel strike's impact is searched only up to the loading response's fastest
+    /// toes-down turn, so the forefoot slap after it (a heel-counter module's largest impact) is
+    /// not taken for contact. Off elsewhere: a foot that lands nearly flat turns toes down just
+    /// before contact, and the cut would end the window before its impact (gaitmap's 4 × 10 m
+    /// walk: 40–60 ms early with it).
+    pub impact_before_loading_turn: bool,
     /// Strides outside these durations are not counted (a pause, a stumble), s.
     pub min_stride_s: f64,
     pub max_stride_s: f64,
@@ -115,6 +124,7 @@ impl Default for GaitEventSettings {
             min_impact_m_s2: 5.0,
             flat_fraction: 0.05,
             heel_first_contact: true,
+            impact_before_loading_turn: false,
             min_stride_s: 0.5,
             max_stride_s: 2.5,
         }
@@ -137,7 +147,11 @@ impl GaitEventSettings {
 
     /// The defaults for a module at `placement`.
     pub fn for_placement(placement: Placement) -> Self {
-        Self { placement: Some(placement), ..Self::for_segment(placement.segment()) }
+        Self {
+            placement: Some(placement),
+            impact_before_loading_turn: placement == Placement::HeelCounter,
+            ..Self::for_segment(placement.segment())
+        }
     }
 }
 
@@ -244,15 +258,25 @@ pub fn detect_swings(
             run >= need
         })
     };
+    // Full swings in a walk of at least two of them (each within a stride of the next): what a
+    // first or last step must open or close (lone leg swings are not a walk).
+    let walk_s = s.max_stride_s;
+    let in_walk = |k: usize| {
+        let near = |i: usize, j: usize| t_s[full[j].0] - t_s[full[i].1 - 1] <= walk_s;
+        (k > 0 && near(k - 1, k)) || (k + 1 < full.len() && near(k, k + 1))
+    };
+    let walking: Vec<(usize, usize)> = (0..full.len()).filter(|&k| in_walk(k)).map(|k| full[k]).collect();
     let mut swings = full.clone();
-    for l in &lobes {
+    // A shank's walk starts and ends without a distinct small step (its swings are all large).
+    let end_steps = if s.segment == Segment::Foot { lobes.as_slice() } else { &[] };
+    for l in end_steps {
         let (turn, peak) = measure(l);
         if full.contains(l) || turn < s.min_end_step_deg || peak < s.min_end_step_peak_rad_s {
             continue;
         }
         let (ta, tb) = (t_s[l.0], t_s[l.1 - 1]);
-        let after = full.iter().any(|f| t_s[f.0] > tb && t_s[f.0] - tb <= s.max_stride_s);
-        let before = full.iter().any(|f| t_s[f.1 - 1] < ta && ta - t_s[f.1 - 1] <= s.max_stride_s);
+        let after = walking.iter().any(|f| t_s[f.0] > tb && t_s[f.0] - tb <= s.max_stride_s);
+        let before = walking.iter().any(|f| t_s[f.1 - 1] < ta && ta - t_s[f.1 - 1] <= s.max_stride_s);
         let first = after && !before && still(ta - 1.0, ta);
         let last = before && !after && still(tb, tb + 1.0);
         if first || last {
@@ -294,7 +318,7 @@ pub fn detect_swings(
         };
         let w0 = index_at(anchor_s - s.hs_window_s.0).max(a);
         let mut w1 = index_at(anchor_s + s.hs_window_s.1).min(next_start);
-        if s.segment == Segment::Foot {
+        if s.segment == Segment::Foot && s.impact_before_loading_turn {
             // Heel contact comes before the loading response's fastest toes-down turn; the
             // forefoot slap after it.
             let from = index_at(anchor_s).min(w1);

@@ -72,6 +72,7 @@ pub fn sagittal_axis(gyr_rad_s: &[[f64; 3]], dt_s: f64, segment: Segment) -> Opt
         lobe += g * dt_s;
     }
     close(lobe);
-    let lobe_balance = if positive + negative > 0.0 { (positive - negative).abs() / (positive + negative) } else { 0.0 };
+    let lobe_balance =
+        if positive + negative > 0.0 { (positive - negative).abs() / (positive + negative) } else { 0.0 };
     Some(SagittalAxis { axis_sensor: if positive >= negative { axis } else { -axis }, share, lobe_balance })
 }

@@ -50,7 +50,8 @@ pub fn weigh(votes_for_plus: &[(&'static str, f64)]) -> (bool, SwingDirection) {
     let sign = if plus { 1.0 } else { -1.0 };
     let cues: Vec<DirectionCue> =
         votes_for_plus.iter().map(|&(name, v)| DirectionCue { name, vote: (sign * v).clamp(-1.0, 1.0) }).collect();
-    let (pro, contra): (f64, f64) = cues.iter().fold((0.0, 0.0), |(p, c), q| (p + q.vote.max(0.0), c + (-q.vote).max(0.0)));
+    let (pro, contra): (f64, f64) =
+        cues.iter().fold((0.0, 0.0), |(p, c), q| (p + q.vote.max(0.0), c + (-q.vote).max(0.0)));
     let confidence = if pro + contra > 0.0 { (pro - contra) / (pro + contra) } else { 0.0 };
     let against: Vec<&DirectionCue> = cues.iter().filter(|c| c.vote <= -CLEAR_VOTE).collect();
     let ambiguous = !against.is_empty() || confidence < MIN_CONFIDENCE;

@@ -82,6 +82,7 @@ pub fn gait_accuracy(settings: &WalkSimSettings) -> Result<GaitAccuracy, String>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::body::foot_placement::Placement;
     use crate::testkit::walking_simulation::WalkingSpeed;
 
     /// One line of figures (a shank has no foot flat / heel off, and its angle is its inclination).
@@ -150,10 +151,11 @@ mod tests {
     }
 
     #[test]
-    fn body_shank_walk_analysed_as_a_foot_is_not_the_same() {
-        // The segment choice matters: the foot's rules on a shank recording put the heel strike
-        // at the shank's forward maximum and the swing sign on the wrong lobe: most strides
-        // land more than 150 ms from the true heel strikes.
+    fn body_shank_walk_analysed_as_a_foot_invents_no_flat_phase_and_is_warned_about() {
+        // Given the wrong segment, the foot's rules on a shank recording still find its swings
+        // (the swing direction is weighed from several cues, not the lobes alone), but there is
+        // no flat phase to time foot flat and heel off by, and the report says the module never
+        // stood still: the shank's own rules are the ones that hold (heel strike < 5 ms).
         let sim = simulate_walk(&WalkSimSettings {
             segment: Segment::Shank,
             ..WalkSimSettings::new(100.0, WalkingSpeed::Normal, 77)
@@ -161,19 +163,81 @@ mod tests {
         let shank = compare(&sim, &analyse_simulated(&sim, Segment::Shank).unwrap());
         let as_foot = analyse_simulated(&sim, Segment::Foot).unwrap();
         assert!(median_abs(&shank.heel_strike_ms) < 5.0, "{:?}", shank.heel_strike_ms);
+        assert_eq!((shank.missed, shank.spurious), (0, 0));
         assert_eq!(as_foot.to_json().get("segment").and_then(|v| v.as_str()), Some("foot"));
         let a = compare(&sim, &as_foot);
         println!(
-            "shank as foot: {}/{} strides, missed {} spurious {}, HS {:.1} ms TO {:.1} ms, foot flats {}",
+            "shank as foot: {}/{} strides, missed {} spurious {}, HS {:.1} ms TO {:.1} ms, foot flats {}, warnings {:?}",
             a.detected_strides,
             a.true_strides,
             a.missed,
             a.spurious,
             median_abs(&a.heel_strike_ms),
             median_abs(&a.toe_off_ms),
-            a.foot_flat_ms.len()
+            a.foot_flat_ms.len(),
+            as_foot.warnings
         );
-        assert!(a.missed > a.true_strides / 2, "{a:?}");
+        assert!(as_foot.strides.iter().all(|s| s.foot_flat_s.is_none() && s.heel_off_s.is_none()), "no flat phase");
+        assert!(as_foot.warnings.iter().any(|w| w.contains("never stood still")), "{:?}", as_foot.warnings);
+    }
+
+    #[test]
+    fn body_a_shank_is_never_assumed_and_one_analysed_as_a_foot_is_warned_about() {
+        // No placement given: a foot (any mounting) is taken, with no warning; a shank module is
+        // analysed as a foot too, but its stances never stand still and the report says so.
+        let mut seed = 500;
+        let mut shank_warned = 0;
+        for segment in [Segment::Foot, Segment::Shank] {
+            for rate in [50.0, 100.0, 200.0] {
+                for speed in [WalkingSpeed::Slow, WalkingSpeed::Normal, WalkingSpeed::Fast] {
+                    seed += 1;
+                    let sim = simulate_walk(&WalkSimSettings { segment, ..WalkSimSettings::new(rate, speed, seed) });
+                    let series = SampleSeries::new(&sim.t_s, &sim.acc_m_s2, &sim.gyr_rad_s, &[]).unwrap();
+                    let a = analyse_gait(&series, &GaitEventSettings::default()).unwrap();
+                    let least = a.stance_least_rate_rad_s.unwrap();
+                    println!("{segment:?} {rate} Hz {speed:?}: least stance rate {least:.3} rad/s, {:?}", a.warnings);
+                    assert!(a.placement_found && a.segment == Segment::Foot && a.placement != Placement::Shank);
+                    match segment {
+                        Segment::Foot => {
+                            assert!(a.warnings.is_empty() && least < 0.1, "{rate} Hz {speed:?}: {:?}", a.warnings)
+                        }
+                        Segment::Shank => shank_warned += usize::from(a.warnings.iter().any(|w| w.contains("shank"))),
+                    }
+                }
+            }
+        }
+        assert!(shank_warned >= 6, "{shank_warned} of 9 shank walks warned about");
+    }
+
+    #[test]
+    fn body_heel_counter_forefoot_slap_is_not_the_heel_strike() {
+        // Simulated: a forefoot slap 48 ms after contact, three times the heel's impact, as a
+        // module on the back of the shoe sees it. The heel counter's rule (impact before the
+        // loading response's fastest toes-down turn) times the heel's contact on every stride; the
+        // rule of the other placements takes the slap on some, late by about those 48 ms.
+        let (mut seed, mut slap_taken) = (700, 0);
+        for (rate, speed) in [(100.0, WalkingSpeed::Normal), (200.0, WalkingSpeed::Fast), (370.0, WalkingSpeed::Slow)] {
+            seed += 1;
+            let sim =
+                simulate_walk(&WalkSimSettings { forefoot_slap_m_s2: 75.0, ..WalkSimSettings::new(rate, speed, seed) });
+            let series = SampleSeries::new(&sim.t_s, &sim.acc_m_s2, &sim.gyr_rad_s, &[]).unwrap();
+            let run =
+                |p: Placement| compare(&sim, &analyse_gait(&series, &GaitEventSettings::for_placement(p)).unwrap());
+            let (heel, instep) = (run(Placement::HeelCounter), run(Placement::Instep));
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+            println!(
+                "{rate} Hz {speed:?}: heel counter HS {:.1} ms (mean {:+.1}), instep rule HS {:.1} ms (mean {:+.1})",
+                median_abs(&heel.heel_strike_ms),
+                mean(&heel.heel_strike_ms),
+                median_abs(&instep.heel_strike_ms),
+                mean(&instep.heel_strike_ms)
+            );
+            assert_eq!((heel.missed, heel.spurious), (0, 0), "{rate} Hz {speed:?}");
+            assert!(median_abs(&heel.heel_strike_ms) <= 20.0 && mean(&heel.heel_strike_ms).abs() <= 10.0, "{heel:?}");
+            assert!(heel.heel_strike_ms.iter().all(|e| e.abs() < 20.0), "no slap taken: {heel:?}");
+            slap_taken += instep.heel_strike_ms.iter().filter(|&&e| e > 30.0).count();
+        }
+        assert!(slap_taken >= 3, "the other placements' rule takes the slap on some strides: {slap_taken}");
     }
 
     #[test]
@@ -229,13 +293,18 @@ mod tests {
             let found = analyse_gait(&series, &GaitEventSettings::for_segment(segment)).unwrap();
             assert!(!found.swings.is_empty(), "{segment:?}: the leg swings look like swings");
             assert_eq!(found.strides.len(), 0, "{segment:?}: {:?}", found.strides);
-            // Without the heel-first rule (toe walking allowed) they would count.
+            // They make stride candidates, which the rules reject (counted, with the reason).
+            assert!(found.rejected_not_heel_first + found.rejected_stance > 0, "{segment:?}");
+            assert!(found.reason.is_some(), "{segment:?}");
+            // Without the heel-first rule (toe walking allowed) they count, or are rejected only by
+            // the stance no walking has.
             let any = analyse_gait(
                 &series,
                 &GaitEventSettings { heel_first_contact: false, ..GaitEventSettings::for_segment(segment) },
             )
             .unwrap();
-            assert!(!any.strides.is_empty(), "{segment:?}");
+            assert_eq!(any.rejected_not_heel_first, 0);
+            assert!(any.strides.len() + any.rejected_stance > 0, "{segment:?}");
         }
     }
 

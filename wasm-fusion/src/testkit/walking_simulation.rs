@@ -71,6 +71,11 @@ pub struct WalkSimSettings {
     pub acc_bias_m_s2: f64,
     /// Peak of the heel-strike impact, m/s².
     pub impact_m_s2: f64,
+    /// Foot: peak of the forefoot slap, m/s² (0: none), and its time after heel strike, s. A
+    /// module on the heel counter sees it larger than the heel's contact; in real walks it comes
+    /// ≈ 48 ms after contact (the model's own foot flat, by its slower loading turn, later).
+    pub forefoot_slap_m_s2: f64,
+    pub forefoot_slap_after_hs_s: f64,
 }
 
 impl WalkSimSettings {
@@ -88,6 +93,8 @@ impl WalkSimSettings {
             gyr_bias_rad_s: 0.0175,
             acc_bias_m_s2: 0.1,
             impact_m_s2: 25.0,
+            forefoot_slap_m_s2: 0.0,
+            forefoot_slap_after_hs_s: 0.048,
         }
     }
 }
@@ -416,8 +423,9 @@ fn simulate_foot_walk(s: &WalkSimSettings) -> SimulatedWalk {
     let mut toe_offs_s = vec![first_to];
     toe_offs_s.extend(strides.iter().map(|s| s.toe_off_s));
 
+    let slaps_s: Vec<f64> = starts_s.iter().map(|hs| hs + s.forefoot_slap_after_hs_s).collect();
     let (t_s, acc_m_s2, gyr_rad_s) =
-        sample_rigid_segment(s, pose, foot_to_sensor, &starts_s, end_s, (gyr_bias, acc_bias), &mut rng);
+        sample_rigid_segment(s, pose, foot_to_sensor, (&starts_s, &slaps_s), end_s, (gyr_bias, acc_bias), &mut rng);
     SimulatedWalk {
         t_s,
         acc_m_s2,
@@ -433,12 +441,13 @@ fn simulate_foot_walk(s: &WalkSimSettings) -> SimulatedWalk {
 /// orientation and the sensor's position, m), from a random sampling phase until `end_s`:
 /// angular rate and specific force by central differences, plus each heel strike's impact (a
 /// damped oscillation along the segment's vertical and a little backwards, and a smaller one
-/// about its lateral axis: the foot's, which reaches the shank through the ankle), bias and noise.
+/// about its lateral axis: the foot's, which reaches the shank through the ankle), each forefoot
+/// slap's (the same ring, a little forwards), bias and noise.
 fn sample_rigid_segment(
     s: &WalkSimSettings,
     pose: impl Fn(f64) -> (Orientation, Vector3<f64>),
     segment_to_sensor: Orientation,
-    heel_strikes_s: &[f64],
+    (heel_strikes_s, slaps_s): (&[f64], &[f64]),
     end_s: f64,
     (gyr_bias, acc_bias): (Vector3<f64>, Vector3<f64>),
     rng: &mut SplitMix64,
@@ -464,6 +473,12 @@ fn sample_rigid_segment(
             let ring = (-tau / IMPACT_TAU_S).exp() * (2.0 * PI * IMPACT_HZ * tau).sin();
             acc_earth += q_segment * Vector3::new(-0.3, 0.0, 1.0) * (s.impact_m_s2 * ring);
             w_extra = Vector3::new(0.0, 1.0, 0.0) * (1.0 * ring);
+        }
+        let k = slaps_s.partition_point(|&ff| ff <= t);
+        if k > 0 {
+            let tau = t - slaps_s[k - 1];
+            let ring = (-tau / IMPACT_TAU_S).exp() * (2.0 * PI * IMPACT_HZ * tau).sin();
+            acc_earth += q_segment * Vector3::new(0.3, 0.0, 1.0) * (s.forefoot_slap_m_s2 * ring);
         }
         t_s.push(t);
         push_noisy(&mut gyr_rad_s, segment_to_sensor * (w_segment + w_extra) + gyr_bias, s.gyr_noise_rad_s, rng);
@@ -723,7 +738,7 @@ pub fn simulate_shank_walk(s: &WalkSimSettings) -> SimulatedWalk {
     let gyr_bias = Vector3::from_fn(|_, _| rng.range(-1.0, 1.0) * s.gyr_bias_rad_s);
     let acc_bias = Vector3::from_fn(|_, _| rng.range(-1.0, 1.0) * s.acc_bias_m_s2);
     let (t_s, acc_m_s2, gyr_rad_s) =
-        sample_rigid_segment(s, pose, shank_to_sensor, &heel_strikes_s, end_s, (gyr_bias, acc_bias), &mut rng);
+        sample_rigid_segment(s, pose, shank_to_sensor, (&heel_strikes_s, &[]), end_s, (gyr_bias, acc_bias), &mut rng);
     SimulatedWalk { t_s, acc_m_s2, gyr_rad_s, strides, heel_strikes_s, toe_offs_s, segment_to_sensor: shank_to_sensor }
 }
 

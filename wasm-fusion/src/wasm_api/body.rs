@@ -11,6 +11,7 @@ use wasm_bindgen::prelude::*;
 use crate::body::bilateral_gait::combine_feet;
 use crate::body::bvh_export::bvh_text;
 use crate::body::flexion_windows::{find_flexion_windows, FlexionSearch};
+use crate::body::foot_placement::Placement;
 use crate::body::gait_analysis::{analyse_gait, GaitAnalysis};
 use crate::body::gait_events::{GaitEventSettings, Segment};
 use crate::body::joint_angles::{angle_names, limb_angles_deg};
@@ -269,8 +270,9 @@ pub struct GaitResultJs {
 }
 
 /// Analyse one module's recording: times, accelerometer and gyroscope (3 per sample, m/s² and
-/// rad/s), any mounting, ≥ 50 Hz. `segment`: "foot" (default) or "shank" (no foot flat or heel
-/// off: null in the report).
+/// rad/s), any mounting, ≥ 50 Hz. `segment`: where the module sits — "foot" (default), "shank"
+/// (no foot flat or heel off: null in the report), "instep", "heel_counter", "lateral", or
+/// "auto" (found from the data, as `npm run gait` does without `--placement`).
 #[wasm_bindgen(js_name = analyseGait)]
 pub fn analyse_gait_js(
     t_s: &[f64],
@@ -278,12 +280,15 @@ pub fn analyse_gait_js(
     gyr_rad_s: &[f32],
     segment: Option<String>,
 ) -> Result<GaitResultJs, JsError> {
-    let segment = match segment.as_deref() {
-        None => Segment::Foot,
-        Some(name) => Segment::parse(name).ok_or_else(|| err(format!("unknown segment '{name}' (foot or shank)")))?,
+    let settings = match segment.as_deref() {
+        None => GaitEventSettings::for_segment(Segment::Foot),
+        Some("auto") => GaitEventSettings::default(),
+        Some(name) => GaitEventSettings::for_placement(Placement::parse(name).ok_or_else(|| {
+            err(format!("unknown segment '{name}' (foot, shank, instep, heel_counter, lateral or auto)"))
+        })?),
     };
     let series = SampleSeries::new(t_s, acc_m_s2, gyr_rad_s, &[]).map_err(err)?;
-    Ok(GaitResultJs { inner: analyse_gait(&series, &GaitEventSettings::for_segment(segment)).map_err(err)? })
+    Ok(GaitResultJs { inner: analyse_gait(&series, &settings).map_err(err)? })
 }
 
 #[wasm_bindgen]

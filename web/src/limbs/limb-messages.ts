@@ -60,13 +60,25 @@ export interface GaitStride {
   swing_pct: number;
   pitch_heel_strike_deg: number;
   pitch_toe_off_deg: number;
+  /** From the foot's trajectory (zero-velocity updates); null for a shank or a foot never still. */
+  stride_length_m?: number | null;
+  speed_m_s?: number | null;
+  max_height_m?: number | null;
+  /** In a turn (kept out of the summary of straight walking). */
+  turn?: boolean;
 }
 
 export interface GaitReport {
   /** The segment the module was analysed as (always in the worker's reports; optional so that
    * an empty placeholder report needs none). */
   segment?: 'foot' | 'shank';
+  /** Where the module sits (instep, heel_counter, lateral, foot, shank), found or given. */
+  placement?: string;
   strides: GaitStride[];
+  /** Why there are no strides (null when there are). */
+  reason?: string | null;
+  swing_direction?: { confidence: number; ambiguous: boolean; reason: string | null };
+  time_gaps?: { count: number; longest_s: number; unbridged: number; strides_dropped: number };
   sagittal_axis_sensor: number[];
   activity: { active_time_s: number; steps: number; mean_intensity_m_s2: number };
 }

@@ -439,7 +439,7 @@ export class LimbView implements Tab {
     const f = (v: number | null, d = 2) => (v === null ? '–' : v.toFixed(d));
     const rows = g.report.strides.map(
       (s, k) =>
-        html`<tr><td>${k + 1}</td><td>${f(s.heel_strike_s)}</td><td>${f(s.foot_flat_s)}</td><td>${f(s.heel_off_s)}</td><td>${f(s.toe_off_s)}</td><td>${f(s.stride_time_s)}</td><td>${f(s.cadence_steps_min, 1)}</td><td>${f(s.stance_pct, 1)}</td><td>${f(s.swing_pct, 1)}</td><td>${f(s.pitch_heel_strike_deg, 1)}</td><td>${f(s.pitch_toe_off_deg, 1)}</td></tr>`,
+        html`<tr><td>${k + 1}</td><td>${f(s.heel_strike_s)}</td><td>${f(s.foot_flat_s)}</td><td>${f(s.heel_off_s)}</td><td>${f(s.toe_off_s)}</td><td>${f(s.stride_time_s)}</td><td>${f(s.cadence_steps_min, 1)}</td><td>${f(s.stance_pct, 1)}</td><td>${f(s.swing_pct, 1)}</td><td>${f(s.pitch_heel_strike_deg, 1)}</td><td>${f(s.pitch_toe_off_deg, 1)}</td><td>${f(s.stride_length_m ?? null)}</td><td>${f(s.speed_m_s ?? null)}</td><td>${s.turn ? 'turn' : ''}</td></tr>`,
     );
     const a = g.report.activity;
     // A shank has no flat phase (those columns are empty) and its angle is its inclination.
@@ -451,8 +451,19 @@ export class LimbView implements Tab {
     const both = b
       ? html`<p id="limb-bilateral">both feet: ${b.steps.length} steps; step time left ${n(b.mean_step_time_s.left, 2)} s, right ${n(b.mean_step_time_s.right, 2)} s (asymmetry ${n(b.step_time_asymmetry_pct, 1)} %); double support ${n(b.double_support_pct.left, 1)} % / ${n(b.double_support_pct.right, 1)} % of the left / right strides${this.result?.rightGait ? `; right foot: ${this.result.rightGait.report.strides.length} strides` : ''}</p>`
       : nothing;
+    // Never silently empty: no strides → the reason; an ambiguous direction and gaps in the
+    // time stamps are said too.
+    const r = g.report;
+    const notes = [
+      r.strides.length === 0 ? `no strides: ${r.reason ?? 'none found'}` : '',
+      r.swing_direction?.ambiguous ? (r.swing_direction.reason ?? 'the swing direction is ambiguous') : '',
+      r.time_gaps && r.time_gaps.count > 0
+        ? `${r.time_gaps.count} gap(s) in the time stamps (longest ${(1000 * r.time_gaps.longest_s).toFixed(0)} ms)${r.time_gaps.strides_dropped ? `, ${r.time_gaps.strides_dropped} stride(s) across a gap too long to bridge dropped` : ''}`
+        : '',
+    ].filter(Boolean);
+    const warning = notes.length ? html`<p id="limb-gait-note" class="warning">${notes.join('; ')}</p>` : nothing;
     render(
-      html`${both}<p class="muted">${g.moduleName}${shank ? ' (shank)' : ''}: ${g.report.strides.length} strides; active ${a.active_time_s.toFixed(0)} s, ${a.steps} steps, mean intensity ${a.mean_intensity_m_s2.toFixed(2)} m/s²; ${shank ? 'the shank’s' : 'the foot’s'} frames above every ${FRAME_STEP_S * 1000} ms from the first heel strike</p><table class="gait-table"><thead><tr><th>#</th><th>heel strike s</th><th>foot flat s</th><th>heel off s</th><th>toe off s</th><th>stride s</th><th>cadence /min</th><th>stance %</th><th>swing %</th><th>${angle} HS °</th><th>${angle} TO °</th></tr></thead><tbody>${rows}</tbody></table>`,
+      html`${warning}${both}<p class="muted">${g.moduleName}${shank ? ' (shank)' : r.placement && r.placement !== 'foot' ? ` (${r.placement.replace('_', ' ')})` : ''}: ${g.report.strides.length} strides; active ${a.active_time_s.toFixed(0)} s, ${a.steps} steps, mean intensity ${a.mean_intensity_m_s2.toFixed(2)} m/s²; ${shank ? 'the shank’s' : 'the foot’s'} frames above every ${FRAME_STEP_S * 1000} ms from the first heel strike</p><table class="gait-table"><thead><tr><th>#</th><th>heel strike s</th><th>foot flat s</th><th>heel off s</th><th>toe off s</th><th>stride s</th><th>cadence /min</th><th>stance %</th><th>swing %</th><th>${angle} HS °</th><th>${angle} TO °</th><th>stride m</th><th>speed m/s</th><th></th></tr></thead><tbody>${rows}</tbody></table>`,
       this.el.table,
     );
   }
