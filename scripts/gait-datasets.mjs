@@ -7,15 +7,17 @@
 //     shoe (extract_example_data.py: sensor = "lateral"), 204.8 Hz; heel strikes / toe offs from a
 //     camera motion-capture system (100 Hz, converted to IMU samples by the data's authors) and the
 //     heel (FCC), toe and 5th-metatarsal markers (mm, 100 Hz) for stride lengths;
-//   - `gaitmap-4x10`: a 4 × 10 m walk at 102.4 Hz, strides bounded by motion-capture initial
-//     contacts (heel strikes only; the data's description gives neither subject nor placement).
+//   - `gaitmap-4x10`: a 4 × 10 m walk at 102.4 Hz (imu_sample_ic_stride.csv), strides bounded by
+//     initial contacts (heel strikes only; the data's description gives neither the reference's
+//     origin, nor subject, nor placement).
 // * `ipol-instep`: Voisard et al., "A reference data set for the study of healthy subject gait with
 //   inertial measurement units", IPOL 2023 (https://www.ipol.im/pub/art/2023/497/; GitHub
 //   CyrilVoisard/ipol_dataset_1, AGPL-3.0): 19 healthy subjects, 110 trials of standing, 10 m
 //   walk, U-turn, 10 m back, stop; XSens MTw Awinda on the instep of each foot, 100 Hz, wireless
 //   (dropped packets leave gaps in the packet counter); toe offs and heel strikes from two published
-//   IMU methods, each checked by hand. Not on a package registry, so not fetched here: its
-//   GaitData folder is read from $GAIT_IPOL_DIR or ../shared/gait/ipol-2023/GaitData; without it
+//   IMU methods, each checked by hand; the events count 100 Hz packets from the first one. Not on
+//   a package registry, so not fetched here: its GaitData folder is read from $GAIT_IPOL_DIR,
+//   node_modules/.cache/ipol_dataset_1/GaitData or ../shared/gait/ipol-2023/GaitData; without it
 //   the dataset is reported as not available.
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
@@ -180,7 +182,7 @@ function gaitmap4x10(outDir) {
   return {
     name: 'gaitmap-4x10',
     placement: 'not stated',
-    reference: 'motion capture (heel strikes)',
+    reference: 'initial contacts (origin not documented)',
     rateHz: RATE_HZ,
     source: `gaitmap ${GAITMAP_VERSION} example 4 × 10 m walk (MaD Lab, FAU; MIT)`,
     recordings,

@@ -45,8 +45,9 @@ describe('limb jobs', () => {
     expect(p[7]).toBeCloseTo(0.039 * 1.75, 1);
     expect(r.bvh).toMatch(/^HIERARCHY\nROOT hip/);
     expect(r.anglesCsv!.split('\n')[0]).toBe(`t_s,${limb.angleNames.map((a) => `${a}_deg`).join(',')}`);
-    // The foot module here swings but does not walk: no strides.
+    // The foot module here swings but does not walk: no strides, and the report says why.
     expect(r.gait?.report.strides.length ?? 0).toBe(0);
+    expect(r.gait?.report.reason ?? r.gaitError).toMatch(/\w/);
   });
 
   it('takes segment lengths instead of the ones from the height, and refuses lengths that are not three positive numbers', () => {
@@ -130,5 +131,7 @@ describe('limb jobs', () => {
     expect(report.strides.every((s) => s.foot_flat_s === null && s.heel_off_s === null)).toBe(true);
     expect(shank.gait!.upSensor.reduce((a, v) => a + v * v, 0)).toBeCloseTo(1, 6);
     expect(asFoot.gait?.report.segment).toBe('foot');
+    // Analysed as a foot, the shank never stands still in a stance: the report warns.
+    expect(asFoot.gait?.report.warnings?.join(' ')).toMatch(/placement shank/);
   });
 });

@@ -77,6 +77,8 @@ export interface GaitReport {
   strides: GaitStride[];
   /** Why there are no strides (null when there are). */
   reason?: string | null;
+  /** What a user must not miss (e.g. a "foot" that never stood still: a shank?). */
+  warnings?: string[];
   swing_direction?: { confidence: number; ambiguous: boolean; reason: string | null };
   time_gaps?: { count: number; longest_s: number; unbridged: number; strides_dropped: number };
   sagittal_axis_sensor: number[];

@@ -457,6 +457,7 @@ export class LimbView implements Tab {
     const notes = [
       r.strides.length === 0 ? `no strides: ${r.reason ?? 'none found'}` : '',
       r.swing_direction?.ambiguous ? (r.swing_direction.reason ?? 'the swing direction is ambiguous') : '',
+      ...(r.warnings ?? []),
       r.time_gaps && r.time_gaps.count > 0
         ? `${r.time_gaps.count} gap(s) in the time stamps (longest ${(1000 * r.time_gaps.longest_s).toFixed(0)} ms)${r.time_gaps.strides_dropped ? `, ${r.time_gaps.strides_dropped} stride(s) across a gap too long to bridge dropped` : ''}`
         : '',
