@@ -12,7 +12,7 @@
 use wasm_fusion::body::gait_events::Segment;
 use wasm_fusion::body::segment_chain::{Limb, Side};
 use wasm_fusion::testkit::gait_accuracy::{gait_accuracy, median_abs};
-use wasm_fusion::testkit::limb_accuracy::{limb_accuracy, AlignmentOptions, FlexionWindows};
+use wasm_fusion::testkit::limb_accuracy::{constrained_limb_accuracy, limb_accuracy, AlignmentOptions, FlexionWindows};
 use wasm_fusion::testkit::limb_simulation::{simulate_limb, LimbSimSettings};
 use wasm_fusion::testkit::walking_simulation::{simulate_walk, WalkSimSettings, WalkingSpeed};
 
@@ -159,7 +159,40 @@ fn main() {
         );
         return;
     }
+    if args.first().map(String::as_str) == Some("--indoor") {
+        indoor_table();
+        return;
+    }
     gait_table(Segment::Foot);
     gait_table(Segment::Shank);
     limb_table();
+    indoor_table();
+}
+
+/// 10-minute indoor sessions (`LimbSimSettings::indoor_session`): the hinge constraints with
+/// 9D fusion in the turning field and with 6D fusion.
+fn indoor_table() {
+    println!("\n## Joint angles indoors (10 min, subject walking about ±1 m, field turning by up to 30° at 1 m and 60° at the floor, bias random walk, 3° soft tissue; hinge constraints, axes from the movement)\n");
+    println!("| limb | side | rate Hz | fusion | worst | 9 angles RMS ° (joint order, flexion first) | worst growth first→last minute ° | root heading | warnings |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let cases = [(Limb::Lower, Side::Right, 100.0), (Limb::Upper, Side::Right, 100.0), (Limb::Lower, Side::Left, 50.0), (Limb::Upper, Side::Left, 200.0)];
+    for (k, (limb, side, rate)) in cases.into_iter().enumerate() {
+        let s = LimbSimSettings::indoor_session(limb, side, rate, 700 + k as u64);
+        for (label, filter) in [("9D, turning field", "robust"), ("6D", "robust_imu")] {
+            match constrained_limb_accuracy(&s, filter) {
+                Ok(a) => {
+                    let angles: Vec<String> = a.rms_deg.iter().map(|v| format!("{v:.2}")).collect();
+                    println!(
+                        "| {limb:?} | {side:?} | {rate} | {label} | {:.2} | {} | {:+.2} | {} | {} |",
+                        a.worst_rms_deg(),
+                        angles.join(" "),
+                        a.worst_growth_deg(),
+                        a.limb.joints[0].source,
+                        a.limb.warnings.len()
+                    );
+                }
+                Err(e) => println!("| {limb:?} | {side:?} | {rate} | {label} | error: {e} | | | | |"),
+            }
+        }
+    }
 }

@@ -4,6 +4,9 @@
 //! * [`sensor_alignment`]: module-to-segment alignment from a reference pose and a hinge movement;
 //!   [`flexion_windows`]: where in a session each joint flexed alone (for that refinement);
 //! * [`joint_angles`]: ISB-like joint angles;
+//! * [`joint_axis`], [`hinge_heading`], [`limb_heading`]: hinge axes from the gyroscopes, the
+//!   relative heading of adjacent segments from them, and the limb aligned and corrected with
+//!   them (6D modules, or 9D in a disturbed field);
 //! * [`limb_session`]: three modules → segment orientations, joint angles, joint positions;
 //! * [`sagittal_axis`], [`gait_events`], [`foot_pitch`], [`gait_analysis`], [`motor_activity`]:
 //!   gait events, strides and activity from one foot (or shank) module, mounted any way round;
@@ -22,7 +25,10 @@ pub mod flexion_windows;
 pub mod foot_pitch;
 pub mod gait_analysis;
 pub mod gait_events;
+pub mod hinge_heading;
 pub mod joint_angles;
+pub mod joint_axis;
+pub mod limb_heading;
 pub mod limb_session;
 pub mod motor_activity;
 pub mod sagittal_axis;

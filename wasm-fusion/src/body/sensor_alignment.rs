@@ -85,7 +85,24 @@ pub fn align_with_axis(
         return None;
     }
     let static_z = align_static(sensor_to_earth_ref, body_to_earth).segment_to_sensor * Vector3::z();
-    let z = if z.dot(&static_z) < 0.0 { -z.normalize() } else { z.normalize() };
+    let signed = if z.dot(&static_z) < 0.0 { -axis_sensor } else { *axis_sensor };
+    align_with_signed_axis(sensor_to_earth_ref, body_to_earth, &signed)
+}
+
+/// As [`align_with_axis`], with the axis' sign as given: it is the segment's z axis (to the
+/// subject's right). For modules whose heading says nothing (6D fusion, a disturbed field) the
+/// sign must come from the movement (`limb_heading`).
+pub fn align_with_signed_axis(
+    sensor_to_earth_ref: &Orientation,
+    body_to_earth: &Orientation,
+    axis_sensor: &Vector3<f64>,
+) -> Option<SegmentAlignment> {
+    let y = sensor_to_earth_ref.inverse() * Vector3::z();
+    let z = axis_sensor - y * axis_sensor.dot(&y);
+    if z.norm() < 0.5 * axis_sensor.norm() {
+        return None;
+    }
+    let z = z.normalize();
     let x = y.cross(&z);
     let segment_to_sensor =
         UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])));

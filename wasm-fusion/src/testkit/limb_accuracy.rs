@@ -5,9 +5,11 @@
 
 use super::limb_simulation::{simulate_limb, LimbSimSettings, SimulatedLimb};
 use crate::body::flexion_windows::{find_flexion_windows, FlexionSearch};
+use crate::body::joint_angles::limb_angles_deg;
+use crate::body::limb_heading::{ConstrainedLimb, LimbHeadingSettings, ModuleInput};
 use crate::body::limb_session::{LimbSession, ModuleSample};
 use crate::filters::registry::run_batch;
-use crate::filters::{BatchOutput, SampleSeries};
+use crate::filters::{flags, BatchOutput, SampleSeries};
 use crate::orientation::{EarthFrame, Orientation};
 
 #[derive(Clone, Copy, Debug)]
@@ -140,6 +142,84 @@ pub fn limb_accuracy(
             .to_degrees()
     });
     Ok(LimbAccuracy { rms_deg: sum_sq.map(|s| (s / n.max(1) as f64).sqrt()), mounting_error_deg, flexion_windows_s })
+}
+
+/// Accuracy of the constrained limb (`body::limb_heading`) on a simulated session.
+#[derive(Clone, Debug)]
+pub struct ConstrainedAccuracy {
+    /// RMS error of each clinical angle over the free movement, degrees.
+    pub rms_deg: [f64; 9],
+    /// The same over its first and its last minute (or the whole movement if shorter).
+    pub first_minute_rms_deg: [f64; 9],
+    pub last_minute_rms_deg: [f64; 9],
+    /// The analysis (sources, warnings, axes, disturbance).
+    pub limb: ConstrainedLimb,
+}
+
+impl ConstrainedAccuracy {
+    pub fn worst_rms_deg(&self) -> f64 {
+        self.rms_deg.iter().cloned().fold(0.0, f64::max)
+    }
+
+    /// Largest growth of an angle's RMS error from the first to the last minute, degrees.
+    pub fn worst_growth_deg(&self) -> f64 {
+        (0..9).map(|j| self.last_minute_rms_deg[j] - self.first_minute_rms_deg[j]).fold(f64::MIN, f64::max)
+    }
+}
+
+/// Simulate, fuse each module with `filter` (`robust`: 9D, `robust_imu`: 6D), align and
+/// correct with the hinge constraints (axes from the whole movement after the reference pose),
+/// compare with the true angles.
+pub fn constrained_limb_accuracy(settings: &LimbSimSettings, filter: &str) -> Result<ConstrainedAccuracy, String> {
+    let sim = simulate_limb(settings);
+    let n = sim.t_s.len();
+    let mut tracks: [Vec<Orientation>; 3] = Default::default();
+    let mut mag_in_use: [Vec<bool>; 3] = Default::default();
+    for k in 0..3 {
+        let out = fuse(&sim, k, filter)?;
+        tracks[k] = (0..out.len()).map(|i| out.orientation(i)).collect();
+        mag_in_use[k] = out.flags.iter().map(|f| f & (flags::MAG_DISTURBED | flags::MAG_UNUSED) == 0).collect();
+    }
+    let gyr: [Vec<[f64; 3]>; 3] = [0, 1, 2].map(|k| {
+        let g = &sim.modules[k].gyr_rad_s;
+        (0..n).map(|i| [g[3 * i] as f64, g[3 * i + 1] as f64, g[3 * i + 2] as f64]).collect()
+    });
+    let modules = [0, 1, 2].map(|k| ModuleInput { orientation: &tracks[k], gyr_rad_s: &gyr[k], mag_in_use: &mag_in_use[k] });
+    let (r0, r1) = sim.protocol.reference_s;
+    let limb = ConstrainedLimb::analyse(
+        sim.chain.clone(),
+        settings.facing_rad,
+        &sim.t_s,
+        modules,
+        (r0 + 1.0, r1 - 0.2),
+        None,
+        LimbHeadingSettings::default(),
+    )?;
+    let (m0, m1) = sim.protocol.movement_s;
+    let minute = 60f64.min(m1 - m0);
+    let mut sums = [[0.0; 9]; 3];
+    let mut counts = [0usize; 3];
+    for i in 0..n {
+        let t = sim.t_s[i];
+        if t < m0 || t > m1 {
+            continue;
+        }
+        let segs = limb.segments_at([&tracks[0][i], &tracks[1][i], &tracks[2][i]], i);
+        let est = limb_angles_deg(sim.chain.limb, sim.chain.side, &segs);
+        for (part, inside) in [(0, true), (1, t < m0 + minute), (2, t > m1 - minute)] {
+            if !inside {
+                continue;
+            }
+            for j in 0..9 {
+                let mut d = est[j] - sim.angles_deg[i][j];
+                d -= 360.0 * (d / 360.0).round();
+                sums[part][j] += d * d;
+            }
+            counts[part] += 1;
+        }
+    }
+    let rms = |p: usize| sums[p].map(|s| (s / counts[p].max(1) as f64).sqrt());
+    Ok(ConstrainedAccuracy { rms_deg: rms(0), first_minute_rms_deg: rms(1), last_minute_rms_deg: rms(2), limb })
 }
 
 #[cfg(test)]

@@ -42,6 +42,50 @@ pub struct LimbSimSettings {
     /// Which joints make their single-joint flexion in the protocol (a joint left out stays
     /// still in its phase).
     pub flexed_joints: [bool; 3],
+    /// Random walk of each gyroscope bias component, rad/s per √s (0: constant bias).
+    pub gyr_bias_walk_rad_s_per_sqrt_s: f64,
+    /// Soft-tissue movement: each module turns against its segment by up to this angle per
+    /// axis, degrees (smooth, 0.7–2.3 Hz).
+    pub soft_tissue_deg: f64,
+    /// The subject walks about the room: the trunk travels ± this far forwards and half of it
+    /// sideways, m, without turning (0: stands still).
+    pub travel_m: f64,
+    /// The magnetic field the modules move through.
+    pub field: FieldModel,
+}
+
+/// The magnetic field of the simulated room.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FieldModel {
+    /// The earth field everywhere ([`EARTH_FIELD_ENU_UT`]).
+    Homogeneous,
+    /// An indoor field: the earth field turned about the vertical by an angle that varies
+    /// smoothly over the floor (three plane waves of 1.5–4 m wavelength), by up to
+    /// `turn_deg` at 1 m height and twice that at the floor (steel in the floor), with ±5°
+    /// of dip and ±10 % of strength varying likewise.
+    Indoor { turn_deg: f64, seed: u64 },
+}
+
+/// The field at a position (ENU, m, floor at z = 0), µT.
+pub fn field_at(model: &FieldModel, p: &Vector3<f64>) -> Vector3<f64> {
+    let earth = Vector3::from(EARTH_FIELD_ENU_UT);
+    let FieldModel::Indoor { turn_deg, seed } = *model else { return earth };
+    let mut rng = SplitMix64::new(seed);
+    let mut wave = || {
+        let dir = rng.range(0.0, std::f64::consts::TAU);
+        let k = std::f64::consts::TAU / rng.range(1.5, 4.0);
+        let phase = rng.range(0.0, std::f64::consts::TAU);
+        move |p: &Vector3<f64>| (k * (dir.cos() * p.x + dir.sin() * p.y) + phase).sin()
+    };
+    let (w1, w2, w3, w4, w5) = (wave(), wave(), wave(), wave(), wave());
+    // Three waves sum to ±3 (RMS 1.22): scaled so a typical peak is the turn at 1 m height;
+    // doubled at the floor.
+    let near_floor = 1.0 + (-p.z.max(0.0) / 0.3).exp();
+    let turn = (turn_deg.to_radians() / 2.0) * near_floor * (w1(p) + w2(p) + w3(p)) / 1.5;
+    let dip = 5f64.to_radians() * w4(p);
+    let gain = 1.0 + 0.1 * w5(p);
+    let tilted = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), dip) * earth;
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn) * tilted * gain
 }
 
 impl LimbSimSettings {
@@ -62,6 +106,25 @@ impl LimbSimSettings {
             gyr_bias_rad_s: 0.0175,
             acc_bias_m_s2: 0.05,
             flexed_joints: [true; 3],
+            gyr_bias_walk_rad_s_per_sqrt_s: 0.0,
+            soft_tissue_deg: 0.0,
+            travel_m: 0.0,
+            field: FieldModel::Homogeneous,
+        }
+    }
+
+    /// A 10-minute session as indoors: the subject walks about (±1 m), the field turns by up
+    /// to 30° at hip height and 60° at the floor, each gyroscope bias wanders (4·10⁻⁵ rad/s/√s:
+    /// ≈ 0.06 °/s over the session, on top of the constant 1 °/s), the modules move on the soft
+    /// tissue by up to 3°.
+    pub fn indoor_session(limb: Limb, side: Side, rate_hz: f64, seed: u64) -> Self {
+        Self {
+            movement_s: 600.0,
+            gyr_bias_walk_rad_s_per_sqrt_s: 4e-5,
+            soft_tissue_deg: 3.0,
+            travel_m: 1.0,
+            field: FieldModel::Indoor { turn_deg: 30.0, seed: seed ^ 0x5eed },
+            ..Self::new(limb, side, rate_hz, seed)
         }
     }
 }
@@ -198,20 +261,44 @@ pub fn simulate_limb(s: &LimbSimSettings) -> SimulatedLimb {
         let u = Vector3::from(rng.unit_vector());
         u * 0.04
     });
-    let field = Vector3::from(EARTH_FIELD_ENU_UT);
     let gyr_bias: [Vector3<f64>; 3] =
         [0, 1, 2].map(|_| Vector3::from_fn(|_, _| rng.range(-1.0, 1.0) * s.gyr_bias_rad_s));
     let acc_bias: [Vector3<f64>; 3] =
         [0, 1, 2].map(|_| Vector3::from_fn(|_, _| rng.range(-1.0, 1.0) * s.acc_bias_m_s2));
 
+    // Soft tissue: per module and axis two sinusoids (0.7–2.3 Hz), together up to the angle.
+    // (A generator of their own, so that the settings without them give the same samples.)
+    let mut extra_rng = SplitMix64::new(s.seed ^ 0x7155_0e00);
+    let tissue: [[(f64, f64, f64); 6]; 3] = [0, 1, 2].map(|_| {
+        [0; 6].map(|_| {
+            let r = &mut extra_rng;
+            (r.range(0.25, 0.5) * s.soft_tissue_deg.to_radians(), r.range(0.7, 2.3), r.range(0.0, 6.3))
+        })
+    });
+    let wobble = |t: f64, k: usize| {
+        let w = Vector3::from_fn(|axis, _| {
+            (0..2).map(|m| {
+                let (a, f, ph) = tissue[k][2 * axis + m];
+                a * (std::f64::consts::TAU * f * t + ph).sin()
+            })
+            .sum::<f64>()
+        });
+        UnitQuaternion::from_scaled_axis(w)
+    };
+    // The trunk's travel about the room (body frame, m), smooth and slow.
+    let travel = |t: f64| {
+        let tau = std::f64::consts::TAU;
+        Vector3::new(s.travel_m * (tau * t / 40.0).sin(), 0.0, 0.5 * s.travel_m * (tau * t / 55.0).sin())
+    };
     // Pose of module k at time t: sensor-to-earth orientation and position (m, earth frame).
     let pose = |t: f64, k: usize| {
         let segs = segments_from_angles_deg(s.limb, s.side, &protocol.angles_deg(s.limb, t));
         let joints = chain.joint_positions(&segs);
         let along = chain.limb.segment_direction(k) * (0.5 * chain.lengths_m[k]);
-        let p_body = joints[k] + segs[k] * (along + offsets_m[k]);
-        (body * segs[k] * segment_to_sensor[k].inverse(), body * p_body)
+        let p_body = joints[k] + segs[k] * (along + offsets_m[k]) + travel(t);
+        (body * segs[k] * wobble(t, k) * segment_to_sensor[k].inverse(), body * p_body)
     };
+    let mut bias_walk = [Vector3::zeros(); 3];
 
     let n = ((protocol.movement_s.1) * s.rate_hz).floor() as usize;
     let mut out = SimulatedLimb {
@@ -234,9 +321,14 @@ pub fn simulate_limb(s: &LimbSimSettings) -> SimulatedLimb {
             let gyr = (q_minus.inverse() * q_plus).scaled_axis() / (2.0 * h);
             let acc_earth = (p_plus - 2.0 * p + p_minus) / (h * h) + Vector3::z() * STANDARD_GRAVITY_M_S2;
             let acc = q.inverse() * acc_earth;
-            let mag = q.inverse() * field;
+            let mag = q.inverse() * field_at(&s.field, &p);
+            let walk = s.gyr_bias_walk_rad_s_per_sqrt_s / s.rate_hz.sqrt();
+            if walk > 0.0 {
+                let r = &mut extra_rng;
+                bias_walk[k] += Vector3::new(r.normal(), r.normal(), r.normal()) * walk;
+            }
             let m = &mut out.modules[k];
-            push_noisy(&mut m.gyr_rad_s, gyr + gyr_bias[k], s.gyr_noise_rad_s, &mut rng);
+            push_noisy(&mut m.gyr_rad_s, gyr + gyr_bias[k] + bias_walk[k], s.gyr_noise_rad_s, &mut rng);
             push_noisy(&mut m.acc_m_s2, acc + acc_bias[k], s.acc_noise_m_s2, &mut rng);
             push_noisy(&mut m.mag_ut, mag, s.mag_noise_ut, &mut rng);
         }

@@ -1,0 +1,546 @@
+//! A limb whose modules' headings cannot be trusted one by one (6D fusion, or 9D in an indoor
+//! field that turns from place to place): the relative heading of adjacent segments from the
+//! hinge-like joints between them, the root segment's from its own module.
+//!
+//! 1. **Axes** (`joint_axis`, Seel et al. 2014): the knee's (elbow's) and the ankle's (wrist's)
+//!    axis in both adjacent sensor frames from the gyroscopes, over the movement after the
+//!    reference pose (or over a window per joint).
+//! 2. **Relative heading** (`hinge_heading`, Laidig et al. 2017): the turn about the vertical
+//!    taking the shank module's earth frame onto the thigh module's, and the foot's onto the
+//!    shank's, per sample. Applied to the modules' orientations, all three share the thigh
+//!    module's frame.
+//! 3. **Flexion direction settled from the movement**: an axis has no sign of its own, and a
+//!    wrong one mirrors the segment (the knee then reads 2 × hip flexion − knee flexion, the
+//!    failure of a recording whose mounting the static pose misread). Of the four sign choices
+//!    of the knee's (elbow's) two axes, the one keeping that joint inside its range of motion
+//!    most of the time is taken; the ankle's (wrist's) proximal axis takes the sign of the
+//!    shank's (forearm's) knee (elbow) axis, its distal one is chosen by the ankle's (wrist's)
+//!    range likewise.
+//! 4. **Alignment**: each segment's z axis is its joint axis, y the vertical of the reference
+//!    pose (`sensor_alignment::align_with_signed_axis`); all angles are 0 in the reference pose.
+//! 5. **Root joint** (hip, shoulder: a ball joint, and the trunk carries no module): its heading
+//!    is the first module's own: the magnetometer's where that module's filter used an
+//!    undisturbed field, the gyroscope's (drifting) elsewhere. Each joint says which source is
+//!    in force and warns when its angles cannot be trusted.
+//!
+//! Per module, the report gives a magnetic-disturbance indicator: the share of time its filter
+//! found the field disturbed, and how far the hinge constraint had to turn its heading against
+//! its neighbour's since the reference pose (a homogeneous field and good fusion: near 0).
+
+use nalgebra::Vector3;
+
+use super::hinge_heading::{heading_offsets, wrap_pi, HingeHeadingSettings, OnlineHingeHeading};
+use super::joint_axis::{identify_hinge_axes, HingeAxes};
+use super::limb_session::LimbSession;
+use super::segment_chain::{Limb, SegmentChain};
+use super::sensor_alignment::{align_static, align_with_signed_axis, body_to_earth, mean_orientation, relative_rate};
+use crate::json::Json;
+use crate::orientation::Orientation;
+
+/// One module of the limb on the common time axis.
+#[derive(Clone, Copy, Debug)]
+pub struct ModuleInput<'a> {
+    /// Sensor-to-earth orientation per sample.
+    pub orientation: &'a [Orientation],
+    /// Gyroscope per sample, rad/s.
+    pub gyr_rad_s: &'a [[f64; 3]],
+    /// Per sample: the module's filter held its heading to an undisturbed magnetometer. Empty:
+    /// never (6D fusion, or a module without magnetometer).
+    pub mag_in_use: &'a [bool],
+}
+
+/// Settings of the constrained limb.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimbHeadingSettings {
+    pub heading: HingeHeadingSettings,
+    /// Least share of the joint's relative rotation about its axis for the hinge constraint to
+    /// count as holding.
+    pub min_axis_share: f64,
+    /// Step between the samples the sign choice scores, s.
+    pub score_step_s: f64,
+}
+
+impl Default for LimbHeadingSettings {
+    fn default() -> Self {
+        Self { heading: HingeHeadingSettings::default(), min_axis_share: 0.5, score_step_s: 0.05 }
+    }
+}
+
+/// Range of motion of the first two clinical angles of joints 1 and 2, degrees (AAOS-like
+/// normal ranges with a margin): what the sign choice keeps the angles inside.
+fn range_of_motion(limb: Limb, k: usize) -> [(f64, f64); 2] {
+    match (limb, k) {
+        (Limb::Lower, 1) => [(-15.0, 150.0), (-25.0, 25.0)],
+        (Limb::Upper, 1) => [(-15.0, 160.0), (-30.0, 30.0)],
+        (Limb::Lower, _) => [(-60.0, 40.0), (-35.0, 40.0)],
+        (Limb::Upper, _) => [(-90.0, 90.0), (-40.0, 50.0)],
+    }
+}
+
+/// Where a joint's heading comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointHeading {
+    /// "hinge constraint", "magnetometer", "gyroscope", or a mixture with shares.
+    pub source: String,
+    /// Share of the time the estimate was held (constraint rating low, or magnetometer
+    /// disturbed), 0–1.
+    pub held_share: f64,
+    /// Hinge joints: the share of the relative rotation about the identified axis.
+    pub axis_share: Option<f64>,
+    pub trusted: bool,
+}
+
+/// The magnetic-disturbance indicator of one module.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModuleDisturbance {
+    /// The module's filter used a magnetometer at some time.
+    pub magnetometer: bool,
+    /// Share of the time the field was disturbed (or unused) while the module has one, 0–1.
+    pub disturbed_share: f64,
+    /// Turn the hinge constraint applied to this module's heading against its neighbour's,
+    /// relative to the reference pose: RMS and largest, degrees (`None` for the first module).
+    pub correction_rms_deg: Option<f64>,
+    pub correction_max_deg: Option<f64>,
+    /// Per sample: the magnetometer was not in use although the module has one.
+    pub disturbed: Vec<bool>,
+}
+
+/// The signed axes of one hinge-like joint in force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointAxes {
+    pub axes: HingeAxes,
+    /// Proximal and distal axis with the signs chosen (each the segment's z axis).
+    pub proximal: Vector3<f64>,
+    pub distal: Vector3<f64>,
+    /// Share of samples inside the range of motion with this choice, and with the next best.
+    pub in_range_share: f64,
+    pub next_best_share: f64,
+}
+
+/// A limb aligned with the constraint, and its per-sample heading corrections.
+#[derive(Clone, Debug)]
+pub struct ConstrainedLimb {
+    pub session: LimbSession,
+    /// Per module, the turn about the vertical applied to its orientation, rad, per sample.
+    pub offsets_rad: [Vec<f64>; 3],
+    /// Joints 1 and 2 (index 0 unused).
+    pub axes: [Option<JointAxes>; 3],
+    pub joints: [JointHeading; 3],
+    pub modules: [ModuleDisturbance; 3],
+    pub warnings: Vec<String>,
+    /// The constraint's settings (for the live limb, which goes on from here).
+    pub settings: LimbHeadingSettings,
+}
+
+fn yaw(a: f64) -> Orientation {
+    Orientation::from_axis_angle(&Vector3::z_axis(), a)
+}
+
+fn index_range(t_s: &[f64], (from, to): (f64, f64)) -> std::ops::Range<usize> {
+    t_s.partition_point(|&t| t < from)..t_s.partition_point(|&t| t < to)
+}
+
+impl ConstrainedLimb {
+    /// Align and correct: `reference_s` is the static reference pose, `axis_windows_s` (one per
+    /// joint; joint 0's is not used) the movements the axes are identified from, else all
+    /// samples after the reference pose.
+    pub fn analyse(
+        chain: SegmentChain,
+        facing_rad: f64,
+        t_s: &[f64],
+        modules: [ModuleInput; 3],
+        reference_s: (f64, f64),
+        axis_windows_s: Option<[(f64, f64); 3]>,
+        settings: LimbHeadingSettings,
+    ) -> Result<Self, String> {
+        let n = t_s.len();
+        if modules.iter().any(|m| m.orientation.len() != n || m.gyr_rad_s.len() != n) {
+            return Err("every module needs an orientation and a gyroscope sample per time".into());
+        }
+        let limb = chain.limb;
+        let joint_names = limb.joint_names();
+        let reference = index_range(t_s, reference_s);
+        if reference.is_empty() {
+            return Err(format!("no samples in the reference pose {:.2}–{:.2} s", reference_s.0, reference_s.1));
+        }
+        let mut warnings = Vec::new();
+        let after_reference = (reference_s.1, f64::INFINITY);
+
+        // 1–2: axes and raw offsets of joints 1 and 2 (module k against module k − 1).
+        let mut raw_axes: [Option<HingeAxes>; 3] = [None; 3];
+        let mut raw_delta: [Option<(Vec<f64>, Vec<f64>)>; 3] = [None, None, None];
+        for k in 1..3 {
+            let w = index_range(t_s, axis_windows_s.map_or(after_reference, |w| w[k]));
+            let axes = identify_hinge_axes(&modules[k - 1].gyr_rad_s[w.clone()], &modules[k].gyr_rad_s[w]);
+            let Some(axes) = axes else {
+                warnings.push(format!(
+                    "{}: too little movement to find its axis (RMS rate below 0.3 rad/s): no hinge constraint",
+                    joint_names[k]
+                ));
+                continue;
+            };
+            let d = heading_offsets(
+                t_s,
+                modules[k - 1].orientation,
+                modules[k].orientation,
+                &axes.proximal,
+                &axes.distal,
+                &settings.heading,
+            );
+            if d.is_none() {
+                warnings.push(format!("{}: its axis stayed vertical: no hinge constraint", joint_names[k]));
+                continue;
+            }
+            raw_axes[k] = Some(axes);
+            raw_delta[k] = d;
+        }
+
+        let body = body_to_earth(facing_rad);
+        let mean_at_reference =
+            |q: &[Orientation]| mean_orientation(q[reference.clone()].iter().copied()).expect("non-empty reference");
+        let score_step = ((settings.score_step_s / ((t_s[n - 1] - t_s[0]) / (n.max(2) - 1) as f64)).round() as usize).max(1);
+        let scored: Vec<usize> = (reference.end..n).step_by(score_step).collect();
+
+        // Corrected orientations of module k given its total offset.
+        let corrected = |k: usize, offset: &[f64]| -> Vec<Orientation> {
+            modules[k].orientation.iter().zip(offset).map(|(q, &o)| yaw(o) * q).collect()
+        };
+        let zeros = vec![0.0; n];
+        let mut offsets: [Vec<f64>; 3] = [zeros.clone(), zeros.clone(), zeros.clone()];
+        let mut axes_in_force: [Option<JointAxes>; 3] = [None; 3];
+        let q0 = modules[0].orientation.to_vec();
+        let ref0 = mean_at_reference(&q0);
+
+        // 3–4 for joint 1: the four sign choices.
+        let mut session = LimbSession::from_reference_pose(chain.clone(), facing_rad, [&q0[reference.clone()]; 3])?;
+        let mut q1 = modules[1].orientation.to_vec();
+        let mut ref1 = mean_at_reference(&q1);
+        if let (Some(axes), Some((delta, _))) = (raw_axes[1], &raw_delta[1]) {
+            let mut choices = Vec::new();
+            for (g, r) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                let off: Vec<f64> = delta.iter().map(|d| d + if r < 0.0 { std::f64::consts::PI } else { 0.0 }).collect();
+                let q = corrected(1, &off);
+                let r1 = mean_at_reference(&q);
+                let (zp, zd) = (axes.proximal * g, axes.distal * g * r);
+                let (Some(a0), Some(a1)) =
+                    (align_with_signed_axis(&ref0, &body, &zp), align_with_signed_axis(&r1, &body, &zd))
+                else {
+                    continue;
+                };
+                let share = in_range_share(limb, chain.side, 1, &scored, |i| {
+                    [a0.segment_to_body(&body, &q0[i]), a1.segment_to_body(&body, &q[i])]
+                });
+                choices.push((share, zp, zd, off, q, r1, a0, a1));
+            }
+            choices.sort_by(|a, b| b.0.total_cmp(&a.0));
+            if let Some(best) = choices.first() {
+                let next = choices.get(1).map_or(0.0, |c| c.0);
+                axes_in_force[1] =
+                    Some(JointAxes { axes, proximal: best.1, distal: best.2, in_range_share: best.0, next_best_share: next });
+                session.alignments[0] = best.6;
+                session.alignments[1] = best.7;
+                offsets[1] = best.3.clone();
+                q1 = best.4.clone();
+                ref1 = best.5;
+            } else {
+                warnings.push(format!("{}: its axis was vertical in the reference pose", joint_names[1]));
+            }
+        }
+        if axes_in_force[1].is_none() {
+            // No constraint: the static pose (needs the modules to share one earth frame).
+            session.alignments[0] = align_static(&ref0, &body);
+            session.alignments[1] = align_static(&ref1, &body);
+        }
+
+        // Joint 2: the proximal sign follows the middle segment's z axis; the distal one by range.
+        let shank_z = session.alignments[1].segment_to_sensor * Vector3::z();
+        let base2: Vec<f64> = offsets[1].clone();
+        let mut q2 = corrected(2, &base2);
+        let mut ref2 = mean_at_reference(&q2);
+        offsets[2] = base2.clone();
+        if let (Some(axes), Some((delta, _))) = (raw_axes[2], &raw_delta[2]) {
+            let g = if axes.proximal.dot(&shank_z) < 0.0 { -1.0 } else { 1.0 };
+            let mut choices = Vec::new();
+            for r in [1.0, -1.0] {
+                // δ₂ is between the raw frames of modules 1 and 2; module 1's own offset adds.
+                // The pair (g·j_p, g·r·j_d) turns the constraint's terms by r only.
+                let flip = if r < 0.0 { std::f64::consts::PI } else { 0.0 };
+                let off: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d + flip).collect();
+                let q = corrected(2, &off);
+                let r2 = mean_at_reference(&q);
+                let zd = axes.distal * g * r;
+                let Some(a2) = align_with_signed_axis(&r2, &body, &zd) else { continue };
+                let a1 = session.alignments[1];
+                let share = in_range_share(limb, chain.side, 2, &scored, |i| {
+                    [a1.segment_to_body(&body, &q1[i]), a2.segment_to_body(&body, &q[i])]
+                });
+                choices.push((share, axes.proximal * g, zd, off, q, r2, a2));
+            }
+            choices.sort_by(|a, b| b.0.total_cmp(&a.0));
+            if let Some(best) = choices.first() {
+                let next = choices.get(1).map_or(0.0, |c| c.0);
+                axes_in_force[2] =
+                    Some(JointAxes { axes, proximal: best.1, distal: best.2, in_range_share: best.0, next_best_share: next });
+                session.alignments[2] = best.6;
+                offsets[2] = best.3.clone();
+                q2 = best.4.clone();
+                ref2 = best.5;
+            }
+        }
+        if axes_in_force[2].is_none() {
+            session.alignments[2] = align_static(&ref2, &body);
+        }
+        session.reference = [ref0, ref1, ref2];
+        let corrected_tracks = [&q0, &q1, &q2];
+
+        // 5: sources, shares, warnings; per-module disturbance.
+        let has_mag = |k: usize| modules[k].mag_in_use.iter().any(|&m| m);
+        let disturbed: [Vec<bool>; 3] = [0, 1, 2].map(|k| {
+            if has_mag(k) {
+                modules[k].mag_in_use.iter().map(|&m| !m).collect()
+            } else {
+                vec![false; n]
+            }
+        });
+        let share = |v: &[bool]| v.iter().filter(|&&b| b).count() as f64 / v.len().max(1) as f64;
+        let module_report = [0, 1, 2].map(|k| {
+            let correction: Vec<f64> = if k == 0 || (axes_in_force[k].is_none() && k == 1) {
+                Vec::new()
+            } else {
+                let own: Vec<f64> = (0..n).map(|i| offsets[k][i] - if k == 2 { offsets[1][i] } else { 0.0 }).collect();
+                let at_ref = own[reference.start + reference.len() / 2];
+                (reference.end..n).map(|i| wrap_pi(own[i] - at_ref).to_degrees()).collect()
+            };
+            ModuleDisturbance {
+                magnetometer: has_mag(k),
+                disturbed_share: share(&disturbed[k]),
+                correction_rms_deg: (!correction.is_empty())
+                    .then(|| (correction.iter().map(|c| c * c).sum::<f64>() / correction.len() as f64).sqrt()),
+                correction_max_deg: (!correction.is_empty()).then(|| correction.iter().fold(0.0, |m: f64, c| m.max(c.abs()))),
+                disturbed: disturbed[k].clone(),
+            }
+        });
+        let root_segment = limb.segment_names()[0];
+        let joints = [0, 1, 2].map(|k| {
+            if k == 0 {
+                let mag = &module_report[0];
+                if !mag.magnetometer {
+                    warnings.push(format!(
+                        "{}: no magnetometer on the {root_segment} module and no constraint for a ball joint: its heading comes from the gyroscope alone and drifts (its rotation, and the split between flexion and ab/adduction, cannot be trusted in long sessions)",
+                        joint_names[0]
+                    ));
+                    JointHeading { source: "gyroscope".into(), held_share: 1.0, axis_share: None, trusted: false }
+                } else {
+                    let trusted = mag.disturbed_share <= 0.2;
+                    if !trusted {
+                        warnings.push(format!(
+                            "{}: the {root_segment} module's field was disturbed {:.0} % of the time: its heading came from the gyroscope there and drifts",
+                            joint_names[0],
+                            100.0 * mag.disturbed_share
+                        ));
+                    }
+                    let source = if mag.disturbed_share < 0.005 {
+                        "magnetometer".into()
+                    } else {
+                        format!("magnetometer ({:.0} % of the time; gyroscope where disturbed)", 100.0 * (1.0 - mag.disturbed_share))
+                    };
+                    JointHeading { source, held_share: mag.disturbed_share, axis_share: None, trusted }
+                }
+            } else if let Some(ax) = axes_in_force[k] {
+                let w = index_range(t_s, axis_windows_s.map_or(after_reference, |w| w[k]));
+                let axis_share = axis_share(corrected_tracks[k - 1], corrected_tracks[k], &modules, k, w, &ax.distal);
+                let rating = &raw_delta[k].as_ref().expect("axes imply offsets").1;
+                let held = rating[reference.end..].iter().filter(|&&r| r < settings.heading.min_rating).count() as f64
+                    / (n - reference.end).max(1) as f64;
+                let mut trusted = true;
+                if axis_share < settings.min_axis_share {
+                    trusted = false;
+                    warnings.push(format!(
+                        "{}: its axis explains only {:.0} % of the relative rotation (at least {:.0} % for a hinge): the constraint does not hold, its heading cannot be trusted",
+                        joint_names[k],
+                        100.0 * axis_share,
+                        100.0 * settings.min_axis_share
+                    ));
+                }
+                if ax.in_range_share < 0.9 || ax.in_range_share - ax.next_best_share < 0.05 {
+                    warnings.push(format!(
+                        "{}: the flexion direction is uncertain ({:.0} % of the samples inside the range of motion, {:.0} % with the opposite choice): flex it through its range",
+                        joint_names[k],
+                        100.0 * ax.in_range_share,
+                        100.0 * ax.next_best_share
+                    ));
+                }
+                if held > 0.2 {
+                    warnings.push(format!(
+                        "{}: the constraint had to be held {:.0} % of the time (its axis near vertical)",
+                        joint_names[k],
+                        100.0 * held
+                    ));
+                }
+                JointHeading { source: "hinge constraint".into(), held_share: held, axis_share: Some(axis_share), trusted }
+            } else {
+                let shared = module_report[k - 1].magnetometer && module_report[k].magnetometer;
+                if shared {
+                    warnings.push(format!(
+                        "{}: no hinge constraint: its heading relies on both modules' magnetometers agreeing",
+                        joint_names[k]
+                    ));
+                    JointHeading { source: "magnetometer".into(), held_share: 0.0, axis_share: None, trusted: true }
+                } else {
+                    warnings.push(format!(
+                        "{}: no magnetometer and no constraint: its angles cannot be trusted",
+                        joint_names[k]
+                    ));
+                    JointHeading { source: "none".into(), held_share: 1.0, axis_share: None, trusted: false }
+                }
+            }
+        });
+        Ok(Self { session, offsets_rad: offsets, axes: axes_in_force, joints, modules: module_report, warnings, settings })
+    }
+
+    /// Segment-to-body orientations at sample `i` of the analysed tracks.
+    pub fn segments_at(&self, raw: [&Orientation; 3], i: usize) -> [Orientation; 3] {
+        self.session.segments(&[0, 1, 2].map(|k| yaw(self.offsets_rad[k][i]) * raw[k]))
+    }
+
+    /// The report: joint heading sources, axes, module disturbance, warnings.
+    pub fn report_json(&self) -> Json {
+        let names = self.session.chain.limb.joint_names();
+        let segs = self.session.chain.limb.segment_names();
+        let num = |v: Option<f64>| v.map_or(Json::Null, Json::Num);
+        let vec3 = |v: &Vector3<f64>| Json::Arr(v.iter().map(|&x| Json::Num(x)).collect());
+        Json::Obj(vec![
+            (
+                "joints".into(),
+                Json::Arr(
+                    (0..3)
+                        .map(|k| {
+                            let j = &self.joints[k];
+                            let mut m = vec![
+                                ("joint".into(), Json::Str(names[k].into())),
+                                ("heading_source".into(), Json::Str(j.source.clone())),
+                                ("trusted".into(), Json::Bool(j.trusted)),
+                                ("held_share".into(), Json::Num(j.held_share)),
+                                ("axis_share".into(), num(j.axis_share)),
+                            ];
+                            if let Some(a) = &self.axes[k] {
+                                m.push(("axis_proximal_sensor".into(), vec3(&a.proximal)));
+                                m.push(("axis_distal_sensor".into(), vec3(&a.distal)));
+                                m.push(("in_range_share".into(), Json::Num(a.in_range_share)));
+                            }
+                            Json::Obj(m)
+                        })
+                        .collect(),
+                ),
+            ),
+            (
+                "modules".into(),
+                Json::Arr(
+                    (0..3)
+                        .map(|k| {
+                            let d = &self.modules[k];
+                            Json::Obj(vec![
+                                ("segment".into(), Json::Str(segs[k].into())),
+                                ("magnetometer".into(), Json::Bool(d.magnetometer)),
+                                ("mag_disturbed_share".into(), Json::Num(d.disturbed_share)),
+                                ("heading_correction_rms_deg".into(), num(d.correction_rms_deg)),
+                                ("heading_correction_max_deg".into(), num(d.correction_max_deg)),
+                            ])
+                        })
+                        .collect(),
+                ),
+            ),
+            ("warnings".into(), Json::Arr(self.warnings.iter().map(|w| Json::Str(w.clone())).collect())),
+        ])
+    }
+
+    /// The live counterpart: causal heading trackers that go on from the last sample analysed.
+    pub fn online(&self, raw_last: [&Orientation; 3]) -> OnlineLimbHeading {
+        let last = self.offsets_rad[0].len().saturating_sub(1);
+        let tracker = |k: usize| {
+            self.axes[k].map(|a| {
+                // Start from the offline offset at the end, expressed between the raw frames.
+                let own = self.offsets_rad[k][last] - if k == 2 { self.offsets_rad[1][last] } else { 0.0 };
+                OnlineHingeHeading::new(a.proximal, a.distal, self.settings.heading, Some(own))
+            })
+        };
+        let _ = raw_last;
+        OnlineLimbHeading {
+            trackers: [None, tracker(1), tracker(2)],
+            fixed: [0, 1, 2].map(|k| {
+                self.offsets_rad[k].get(last).copied().unwrap_or(0.0)
+                    - if k == 2 { self.offsets_rad[1].get(last).copied().unwrap_or(0.0) } else { 0.0 }
+            }),
+        }
+    }
+}
+
+/// The live limb's heading: per hinge joint an [`OnlineHingeHeading`] on the raw orientations;
+/// joints without a constraint keep the offset the alignment ended with.
+#[derive(Clone, Debug)]
+pub struct OnlineLimbHeading {
+    trackers: [Option<OnlineHingeHeading>; 3],
+    /// Per module, its own offset against its neighbour when it has no tracker, rad.
+    fixed: [f64; 3],
+}
+
+impl OnlineLimbHeading {
+    /// The corrected orientations of the three modules `dt_s` after the previous update.
+    pub fn update(&mut self, dt_s: f64, raw: &[Orientation; 3]) -> [Orientation; 3] {
+        let mut own = [0.0; 3];
+        for k in 1..3 {
+            // The constraint sees the raw frames of modules k − 1 and k.
+            own[k] = match &mut self.trackers[k] {
+                Some(t) => t.update(dt_s, &raw[k - 1], &raw[k]).unwrap_or(self.fixed[k]),
+                None => self.fixed[k],
+            };
+        }
+        [raw[0], yaw(own[1]) * raw[1], yaw(own[1] + own[2]) * raw[2]]
+    }
+}
+
+/// Share of samples whose joint `k` angles (from the two segments' orientations) lie inside
+/// its range of motion.
+fn in_range_share(
+    limb: Limb,
+    side: super::segment_chain::Side,
+    k: usize,
+    samples: &[usize],
+    segments: impl Fn(usize) -> [Orientation; 2],
+) -> f64 {
+    let rom = range_of_motion(limb, k);
+    let inside = samples
+        .iter()
+        .filter(|&&i| {
+            let [p, d] = segments(i);
+            let j = super::joint_angles::clinical_angles_deg(limb, side, k, &(p.inverse() * d));
+            (rom[0].0..=rom[0].1).contains(&j[0]) && (rom[1].0..=rom[1].1).contains(&j[1])
+        })
+        .count();
+    inside as f64 / samples.len().max(1) as f64
+}
+
+/// Share of the relative angular velocity (corrected frames) along the distal axis.
+fn axis_share(
+    proximal: &[Orientation],
+    distal: &[Orientation],
+    modules: &[ModuleInput; 3],
+    k: usize,
+    window: std::ops::Range<usize>,
+    axis_distal: &Vector3<f64>,
+) -> f64 {
+    let (mut along, mut total) = (0.0, 0.0);
+    for i in window {
+        let w = relative_rate(
+            &(proximal[i], modules[k - 1].gyr_rad_s[i]),
+            &(distal[i], modules[k].gyr_rad_s[i]),
+        );
+        along += w.dot(axis_distal).powi(2);
+        total += w.norm_squared();
+    }
+    if total > 0.0 {
+        along / total
+    } else {
+        0.0
+    }
+}
