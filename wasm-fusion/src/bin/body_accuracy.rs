@@ -175,8 +175,18 @@ fn indoor_table() {
     println!("\n## Joint angles indoors (10 min, subject walking about ±1 m, field turning by up to 30° at 1 m and 60° at the floor, bias random walk, 3° soft tissue; hinge constraints, axes from the movement)\n");
     println!("| limb | side | rate Hz | fusion | worst | 9 angles RMS ° (joint order, flexion first) | worst growth first→last minute ° | root heading | warnings |");
     println!("|---|---|---|---|---|---|---|---|---|");
-    let cases = [(Limb::Lower, Side::Right, 100.0), (Limb::Upper, Side::Right, 100.0), (Limb::Lower, Side::Left, 50.0), (Limb::Upper, Side::Left, 200.0)];
+    let cases = [
+        (Limb::Lower, Side::Right, 100.0),
+        (Limb::Upper, Side::Right, 100.0),
+        (Limb::Lower, Side::Left, 50.0),
+        (Limb::Upper, Side::Left, 200.0),
+    ];
+    let only: Option<String> = std::env::args().nth(2);
+    let mut notes = Vec::new();
     for (k, (limb, side, rate)) in cases.into_iter().enumerate() {
+        if only.as_deref().is_some_and(|o| !format!("{limb:?}").eq_ignore_ascii_case(o)) {
+            continue;
+        }
         let s = LimbSimSettings::indoor_session(limb, side, rate, 700 + k as u64);
         for (label, filter) in [("9D, turning field", "robust"), ("6D", "robust_imu")] {
             match constrained_limb_accuracy(&s, filter) {
@@ -190,9 +200,13 @@ fn indoor_table() {
                         a.limb.joints[0].source,
                         a.limb.warnings.len()
                     );
+                    for w in &a.limb.warnings {
+                        notes.push(format!("* {limb:?} {side:?} {rate} Hz, {label}: {w}"));
+                    }
                 }
                 Err(e) => println!("| {limb:?} | {side:?} | {rate} | {label} | error: {e} | | | | |"),
             }
         }
     }
+    println!("\nWarnings:\n\n{}", notes.join("\n"));
 }

@@ -64,7 +64,12 @@ fn principal_axis(g: &[Vector3<f64>]) -> Vector3<f64> {
     eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned().normalize()
 }
 
-fn refine(g1: &[Vector3<f64>], g2: &[Vector3<f64>], mut j1: Vector3<f64>, mut j2: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>, f64) {
+fn refine(
+    g1: &[Vector3<f64>],
+    g2: &[Vector3<f64>],
+    mut j1: Vector3<f64>,
+    mut j2: Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>, f64) {
     let mut c = cost(g1, g2, &j1, &j2);
     let mut lambda = 1e-3;
     for _ in 0..40 {
@@ -109,19 +114,14 @@ fn refine(g1: &[Vector3<f64>], g2: &[Vector3<f64>], mut j1: Vector3<f64>, mut j2
 pub fn identify_hinge_axes(gyr_proximal: &[[f64; 3]], gyr_distal: &[[f64; 3]]) -> Option<HingeAxes> {
     let n = gyr_proximal.len().min(gyr_distal.len());
     let moving: Vec<usize> = (0..n)
-        .filter(|&i| {
-            Vector3::from(gyr_proximal[i]).norm().max(Vector3::from(gyr_distal[i]).norm()) > MIN_RATE_RAD_S
-        })
+        .filter(|&i| Vector3::from(gyr_proximal[i]).norm().max(Vector3::from(gyr_distal[i]).norm()) > MIN_RATE_RAD_S)
         .collect();
     if moving.len() < 50 {
         return None;
     }
     let step = moving.len().div_ceil(MAX_SAMPLES);
-    let (g1, g2): (Vec<_>, Vec<_>) = moving
-        .iter()
-        .step_by(step)
-        .map(|&i| (Vector3::from(gyr_proximal[i]), Vector3::from(gyr_distal[i])))
-        .unzip();
+    let (g1, g2): (Vec<_>, Vec<_>) =
+        moving.iter().step_by(step).map(|&i| (Vector3::from(gyr_proximal[i]), Vector3::from(gyr_distal[i]))).unzip();
     let rate = (g1.iter().chain(&g2).map(|g| g.norm_squared()).sum::<f64>() / (2 * g1.len()) as f64).sqrt();
     if rate < MIN_RMS_RATE_RAD_S {
         return None;
@@ -134,10 +134,7 @@ pub fn identify_hinge_axes(gyr_proximal: &[[f64; 3]], gyr_distal: &[[f64; 3]]) -
         starts.push((p1, d));
         starts.push((d, p2));
     }
-    let best = starts
-        .into_iter()
-        .map(|(a, b)| refine(&g1, &g2, a, b))
-        .min_by(|a, b| a.2.total_cmp(&b.2))?;
+    let best = starts.into_iter().map(|(a, b)| refine(&g1, &g2, a, b)).min_by(|a, b| a.2.total_cmp(&b.2))?;
     Some(HingeAxes {
         proximal: best.0,
         distal: best.1,
@@ -164,8 +161,10 @@ mod tests {
             // Distal frame: the proximal one rotated so that j1 (proximal) maps to j2 (distal).
             let align = UnitQuaternion::rotation_between(&j2, &j1).unwrap(); // distal → proximal at angle 0
             let prox_at = |t: f64| {
-                UnitQuaternion::from_axis_angle(&Unit::new_normalize(Vector3::new(0.3, 1.0, 0.2)), 0.9 * (0.7 * t).sin())
-                    * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 0.6 * (1.3 * t).sin())
+                UnitQuaternion::from_axis_angle(
+                    &Unit::new_normalize(Vector3::new(0.3, 1.0, 0.2)),
+                    0.9 * (0.7 * t).sin(),
+                ) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 0.6 * (1.3 * t).sin())
             };
             let angle_at = |t: f64| 1.0 * (2.1 * t).sin() + 0.5;
             let orient = |t: f64| -> (Orientation, Orientation) {

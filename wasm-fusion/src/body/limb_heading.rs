@@ -115,6 +115,8 @@ pub struct JointAxes {
     /// Share of samples inside the range of motion with this choice, and with the next best.
     pub in_range_share: f64,
     pub next_best_share: f64,
+    /// The flexion direction was settled by the joint's own flexion window (it flexed there).
+    pub direction_from_flexion: bool,
 }
 
 /// A limb aligned with the constraint, and its per-sample heading corrections.
@@ -141,16 +143,16 @@ fn index_range(t_s: &[f64], (from, to): (f64, f64)) -> std::ops::Range<usize> {
 }
 
 impl ConstrainedLimb {
-    /// Align and correct: `reference_s` is the static reference pose, `axis_windows_s` (one per
-    /// joint; joint 0's is not used) the movements the axes are identified from, else all
-    /// samples after the reference pose.
+    /// Align and correct: `reference_s` is the static reference pose; the axes are identified
+    /// from all samples after it. `flexion_windows_s` (one per joint, optional): where each
+    /// joint flexed alone; the middle joint's (knee, elbow) settles its flexion direction.
     pub fn analyse(
         chain: SegmentChain,
         facing_rad: f64,
         t_s: &[f64],
         modules: [ModuleInput; 3],
         reference_s: (f64, f64),
-        axis_windows_s: Option<[(f64, f64); 3]>,
+        flexion_windows_s: Option<[(f64, f64); 3]>,
         settings: LimbHeadingSettings,
     ) -> Result<Self, String> {
         let n = t_s.len();
@@ -170,7 +172,10 @@ impl ConstrainedLimb {
         let mut raw_axes: [Option<HingeAxes>; 3] = [None; 3];
         let mut raw_delta: [Option<(Vec<f64>, Vec<f64>)>; 3] = [None, None, None];
         for k in 1..3 {
-            let w = index_range(t_s, axis_windows_s.map_or(after_reference, |w| w[k]));
+            // Seel's fit needs both segments moving against each other: a joint flexing alone
+            // (the proximal module still) leaves the proximal axis undetermined, so the fit
+            // always takes the whole movement after the reference pose.
+            let w = index_range(t_s, after_reference);
             let axes = identify_hinge_axes(&modules[k - 1].gyr_rad_s[w.clone()], &modules[k].gyr_rad_s[w]);
             let Some(axes) = axes else {
                 warnings.push(format!(
@@ -179,14 +184,24 @@ impl ConstrainedLimb {
                 ));
                 continue;
             };
-            let d = heading_offsets(
-                t_s,
-                modules[k - 1].orientation,
-                modules[k].orientation,
-                &axes.proximal,
-                &axes.distal,
-                &settings.heading,
-            );
+            // From the reference pose on: before it the filters may still be converging, and
+            // their first seconds would leak into the window's average. Held before it.
+            let r0 = reference.start;
+            let offsets_for = |axes: &HingeAxes| {
+                heading_offsets(
+                    &t_s[r0..],
+                    &modules[k - 1].orientation[r0..],
+                    &modules[k].orientation[r0..],
+                    &axes.proximal,
+                    &axes.distal,
+                    &settings.heading,
+                )
+                .map(|(delta, rating)| {
+                    let pad = |v: Vec<f64>| std::iter::repeat_n(v[0], r0).chain(v).collect::<Vec<f64>>();
+                    (pad(delta), pad(rating))
+                })
+            };
+            let d = offsets_for(&axes);
             if d.is_none() {
                 warnings.push(format!("{}: its axis stayed vertical: no hinge constraint", joint_names[k]));
                 continue;
@@ -198,7 +213,8 @@ impl ConstrainedLimb {
         let body = body_to_earth(facing_rad);
         let mean_at_reference =
             |q: &[Orientation]| mean_orientation(q[reference.clone()].iter().copied()).expect("non-empty reference");
-        let score_step = ((settings.score_step_s / ((t_s[n - 1] - t_s[0]) / (n.max(2) - 1) as f64)).round() as usize).max(1);
+        let score_step =
+            ((settings.score_step_s / ((t_s[n - 1] - t_s[0]) / (n.max(2) - 1) as f64)).round() as usize).max(1);
         let scored: Vec<usize> = (reference.end..n).step_by(score_step).collect();
 
         // Corrected orientations of module k given its total offset.
@@ -211,14 +227,17 @@ impl ConstrainedLimb {
         let q0 = modules[0].orientation.to_vec();
         let ref0 = mean_at_reference(&q0);
 
-        // 3–4 for joint 1: the four sign choices.
+        // 3–4 for joint 1: the four sign choices (ranked by the joint's own flexion window when
+        // given, then by the range of motion).
+        let flexion_window = flexion_windows_s.map(|w| index_range(t_s, w[1])).filter(|w| !w.is_empty());
         let mut session = LimbSession::from_reference_pose(chain.clone(), facing_rad, [&q0[reference.clone()]; 3])?;
         let mut q1 = modules[1].orientation.to_vec();
         let mut ref1 = mean_at_reference(&q1);
         if let (Some(axes), Some((delta, _))) = (raw_axes[1], &raw_delta[1]) {
             let mut choices = Vec::new();
             for (g, r) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-                let off: Vec<f64> = delta.iter().map(|d| d + if r < 0.0 { std::f64::consts::PI } else { 0.0 }).collect();
+                let off: Vec<f64> =
+                    delta.iter().map(|d| d + if r < 0.0 { std::f64::consts::PI } else { 0.0 }).collect();
                 let q = corrected(1, &off);
                 let r1 = mean_at_reference(&q);
                 let (zp, zd) = (axes.proximal * g, axes.distal * g * r);
@@ -230,18 +249,34 @@ impl ConstrainedLimb {
                 let share = in_range_share(limb, chain.side, 1, &scored, |i| {
                     [a0.segment_to_body(&body, &q0[i]), a1.segment_to_body(&body, &q[i])]
                 });
-                choices.push((share, zp, zd, off, q, r1, a0, a1));
+                // Where the knee (elbow) flexed alone, it flexed: its mean flexion there is
+                // positive (from the extended reference pose the joint only flexes).
+                let flexes = flexion_window.as_ref().is_none_or(|w| {
+                    let mean = w.clone().map(|i| {
+                        let (p, d) = (a0.segment_to_body(&body, &q0[i]), a1.segment_to_body(&body, &q[i]));
+                        super::joint_angles::clinical_angles_deg(limb, chain.side, 1, &(p.inverse() * d))[0]
+                    });
+                    mean.sum::<f64>() > 0.0
+                });
+                choices.push((flexes, share, zp, zd, off, q, r1, a0, a1));
             }
-            choices.sort_by(|a, b| b.0.total_cmp(&a.0));
+            choices.sort_by(|a, b| b.0.cmp(&a.0).then(b.1.total_cmp(&a.1)));
             if let Some(best) = choices.first() {
-                let next = choices.get(1).map_or(0.0, |c| c.0);
-                axes_in_force[1] =
-                    Some(JointAxes { axes, proximal: best.1, distal: best.2, in_range_share: best.0, next_best_share: next });
-                session.alignments[0] = best.6;
-                session.alignments[1] = best.7;
-                offsets[1] = best.3.clone();
-                q1 = best.4.clone();
-                ref1 = best.5;
+                // The next best by range among the choices the flexion window allows as well.
+                let next = choices.iter().skip(1).filter(|c| c.0 == best.0).map(|c| c.1).fold(0.0, f64::max);
+                axes_in_force[1] = Some(JointAxes {
+                    axes,
+                    proximal: best.2,
+                    distal: best.3,
+                    in_range_share: best.1,
+                    next_best_share: next,
+                    direction_from_flexion: flexion_window.is_some() && best.0,
+                });
+                session.alignments[0] = best.7;
+                session.alignments[1] = best.8;
+                offsets[1] = best.4.clone();
+                q1 = best.5.clone();
+                ref1 = best.6;
             } else {
                 warnings.push(format!("{}: its axis was vertical in the reference pose", joint_names[1]));
             }
@@ -279,8 +314,14 @@ impl ConstrainedLimb {
             choices.sort_by(|a, b| b.0.total_cmp(&a.0));
             if let Some(best) = choices.first() {
                 let next = choices.get(1).map_or(0.0, |c| c.0);
-                axes_in_force[2] =
-                    Some(JointAxes { axes, proximal: best.1, distal: best.2, in_range_share: best.0, next_best_share: next });
+                axes_in_force[2] = Some(JointAxes {
+                    axes,
+                    proximal: best.1,
+                    distal: best.2,
+                    in_range_share: best.0,
+                    next_best_share: next,
+                    direction_from_flexion: false,
+                });
                 session.alignments[2] = best.6;
                 offsets[2] = best.3.clone();
                 q2 = best.4.clone();
@@ -316,7 +357,8 @@ impl ConstrainedLimb {
                 disturbed_share: share(&disturbed[k]),
                 correction_rms_deg: (!correction.is_empty())
                     .then(|| (correction.iter().map(|c| c * c).sum::<f64>() / correction.len() as f64).sqrt()),
-                correction_max_deg: (!correction.is_empty()).then(|| correction.iter().fold(0.0, |m: f64, c| m.max(c.abs()))),
+                correction_max_deg: (!correction.is_empty())
+                    .then(|| correction.iter().fold(0.0, |m: f64, c| m.max(c.abs()))),
                 disturbed: disturbed[k].clone(),
             }
         });
@@ -347,7 +389,7 @@ impl ConstrainedLimb {
                     JointHeading { source, held_share: mag.disturbed_share, axis_share: None, trusted }
                 }
             } else if let Some(ax) = axes_in_force[k] {
-                let w = index_range(t_s, axis_windows_s.map_or(after_reference, |w| w[k]));
+                let w = index_range(t_s, after_reference);
                 let axis_share = axis_share(corrected_tracks[k - 1], corrected_tracks[k], &modules, k, w, &ax.distal);
                 let rating = &raw_delta[k].as_ref().expect("axes imply offsets").1;
                 let held = rating[reference.end..].iter().filter(|&&r| r < settings.heading.min_rating).count() as f64
@@ -362,7 +404,9 @@ impl ConstrainedLimb {
                         100.0 * settings.min_axis_share
                     ));
                 }
-                if ax.in_range_share < 0.9 || ax.in_range_share - ax.next_best_share < 0.05 {
+                if !ax.direction_from_flexion
+                    && (ax.in_range_share < 0.9 || ax.in_range_share - ax.next_best_share < 0.05)
+                {
                     warnings.push(format!(
                         "{}: the flexion direction is uncertain ({:.0} % of the samples inside the range of motion, {:.0} % with the opposite choice): flex it through its range",
                         joint_names[k],
@@ -395,7 +439,21 @@ impl ConstrainedLimb {
                 }
             }
         });
-        Ok(Self { session, offsets_rad: offsets, axes: axes_in_force, joints, modules: module_report, warnings, settings })
+        Ok(Self {
+            session,
+            offsets_rad: offsets,
+            axes: axes_in_force,
+            joints,
+            modules: module_report,
+            warnings,
+            settings,
+        })
+    }
+
+    /// The modules' orientations with the heading corrections applied: all three in the first
+    /// module's earth frame (what `flexion_windows` needs from 6D modules).
+    pub fn corrected_tracks(&self, raw: [&[Orientation]; 3]) -> [Vec<Orientation>; 3] {
+        [0, 1, 2].map(|k| raw[k].iter().zip(&self.offsets_rad[k]).map(|(q, &o)| yaw(o) * q).collect())
     }
 
     /// Segment-to-body orientations at sample `i` of the analysed tracks.
@@ -427,6 +485,7 @@ impl ConstrainedLimb {
                                 m.push(("axis_proximal_sensor".into(), vec3(&a.proximal)));
                                 m.push(("axis_distal_sensor".into(), vec3(&a.distal)));
                                 m.push(("in_range_share".into(), Json::Num(a.in_range_share)));
+                                m.push(("direction_from_flexion".into(), Json::Bool(a.direction_from_flexion)));
                             }
                             Json::Obj(m)
                         })
@@ -531,10 +590,7 @@ fn axis_share(
 ) -> f64 {
     let (mut along, mut total) = (0.0, 0.0);
     for i in window {
-        let w = relative_rate(
-            &(proximal[i], modules[k - 1].gyr_rad_s[i]),
-            &(distal[i], modules[k].gyr_rad_s[i]),
-        );
+        let w = relative_rate(&(proximal[i], modules[k - 1].gyr_rad_s[i]), &(distal[i], modules[k].gyr_rad_s[i]));
         along += w.dot(axis_distal).powi(2);
         total += w.norm_squared();
     }

@@ -184,7 +184,8 @@ pub fn constrained_limb_accuracy(settings: &LimbSimSettings, filter: &str) -> Re
         let g = &sim.modules[k].gyr_rad_s;
         (0..n).map(|i| [g[3 * i] as f64, g[3 * i + 1] as f64, g[3 * i + 2] as f64]).collect()
     });
-    let modules = [0, 1, 2].map(|k| ModuleInput { orientation: &tracks[k], gyr_rad_s: &gyr[k], mag_in_use: &mag_in_use[k] });
+    let modules =
+        [0, 1, 2].map(|k| ModuleInput { orientation: &tracks[k], gyr_rad_s: &gyr[k], mag_in_use: &mag_in_use[k] });
     let (r0, r1) = sim.protocol.reference_s;
     let limb = ConstrainedLimb::analyse(
         sim.chain.clone(),

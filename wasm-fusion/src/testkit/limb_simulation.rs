@@ -44,8 +44,8 @@ pub struct LimbSimSettings {
     pub flexed_joints: [bool; 3],
     /// Random walk of each gyroscope bias component, rad/s per √s (0: constant bias).
     pub gyr_bias_walk_rad_s_per_sqrt_s: f64,
-    /// Soft-tissue movement: each module turns against its segment by up to this angle per
-    /// axis, degrees (smooth, 0.7–2.3 Hz).
+    /// Soft-tissue movement: each module turns against its segment by up to this angle about
+    /// each of two axes, degrees, following the flexion of the joints above and below it.
     pub soft_tissue_deg: f64,
     /// The subject walks about the room: the trunk travels ± this far forwards and half of it
     /// sideways, m, without turning (0: stands still).
@@ -266,23 +266,16 @@ pub fn simulate_limb(s: &LimbSimSettings) -> SimulatedLimb {
     let acc_bias: [Vector3<f64>; 3] =
         [0, 1, 2].map(|_| Vector3::from_fn(|_, _| rng.range(-1.0, 1.0) * s.acc_bias_m_s2));
 
-    // Soft tissue: per module and axis two sinusoids (0.7–2.3 Hz), together up to the angle.
+    // Soft tissue: the skin under a module slides with the joints it spans (the soft-tissue
+    // artefact follows the joint angles, Leardini et al., Gait Posture 21:212, 2005): module k
+    // turns about two random axes of its own, by up to the angle each, in proportion to the
+    // flexion of the joint above and the one below it (full at 60°). Still limbs stay still.
     // (A generator of their own, so that the settings without them give the same samples.)
     let mut extra_rng = SplitMix64::new(s.seed ^ 0x7155_0e00);
-    let tissue: [[(f64, f64, f64); 6]; 3] = [0, 1, 2].map(|_| {
-        [0; 6].map(|_| {
-            let r = &mut extra_rng;
-            (r.range(0.25, 0.5) * s.soft_tissue_deg.to_radians(), r.range(0.7, 2.3), r.range(0.0, 6.3))
-        })
-    });
-    let wobble = |t: f64, k: usize| {
-        let w = Vector3::from_fn(|axis, _| {
-            (0..2).map(|m| {
-                let (a, f, ph) = tissue[k][2 * axis + m];
-                a * (std::f64::consts::TAU * f * t + ph).sin()
-            })
-            .sum::<f64>()
-        });
+    let tissue: [[Vector3<f64>; 2]; 3] = [0, 1, 2].map(|_| [0; 2].map(|_| Vector3::from(extra_rng.unit_vector())));
+    let wobble = |angles: &[f64; 9], k: usize| {
+        let share = |joint: usize| (angles[3 * joint] / 60.0).clamp(-1.0, 1.0);
+        let w = (tissue[k][0] * share(k) + tissue[k][1] * share((k + 1).min(2))) * s.soft_tissue_deg.to_radians();
         UnitQuaternion::from_scaled_axis(w)
     };
     // The trunk's travel about the room (body frame, m), smooth and slow.
@@ -292,11 +285,12 @@ pub fn simulate_limb(s: &LimbSimSettings) -> SimulatedLimb {
     };
     // Pose of module k at time t: sensor-to-earth orientation and position (m, earth frame).
     let pose = |t: f64, k: usize| {
-        let segs = segments_from_angles_deg(s.limb, s.side, &protocol.angles_deg(s.limb, t));
+        let angles = protocol.angles_deg(s.limb, t);
+        let segs = segments_from_angles_deg(s.limb, s.side, &angles);
         let joints = chain.joint_positions(&segs);
         let along = chain.limb.segment_direction(k) * (0.5 * chain.lengths_m[k]);
         let p_body = joints[k] + segs[k] * (along + offsets_m[k]) + travel(t);
-        (body * segs[k] * wobble(t, k) * segment_to_sensor[k].inverse(), body * p_body)
+        (body * segs[k] * wobble(&angles, k) * segment_to_sensor[k].inverse(), body * p_body)
     };
     let mut bias_walk = [Vector3::zeros(); 3];
 
