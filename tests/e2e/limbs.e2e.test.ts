@@ -44,6 +44,10 @@ describe('Limbs view in headless Chromium', () => {
     expect(readout).toMatch(/knee flexion -?\d+\.\d°/);
     const knee = Number(/knee flexion (-?\d+\.\d)°/.exec(readout!)![1]);
     expect(Math.abs(knee)).toBeLessThan(2);
+    // The default: the knee's and the ankle's heading from their hinge constraints, said per joint.
+    const report = await page.textContent('#limb-heading-report');
+    expect(report).toMatch(/knee\s*hinge constraint/);
+    expect(report).toMatch(/ankle\s*hinge constraint/);
     const views = page.locator('.limb-main');
     const still = await views.screenshot({ path: join(SCREENSHOT_DIR, 'limbs-reference.png') });
     // Into the knee's flexion (6–9 s, two cycles of 60°: the first peak at 6.75 s, sample 675).
@@ -74,6 +78,8 @@ describe('Limbs view in headless Chromium', () => {
       const m = /knee flexion (-?\d+\.\d)°, adduction (-?\d+\.\d)°/.exec((await page.textContent('#limb-readout'))!)!;
       return { flexion: Number(m[1]), adduction: Number(m[2]) };
     };
+    // Each module's own heading (the hinge constraints would not need the facing direction).
+    await page.selectOption('#limb-heading', 'modules');
     // The subject faced 34.4°; tell the view 0°.
     await page.fill('#limb-facing', '0');
     await page.click('#limb-analyse');

@@ -1,6 +1,6 @@
 // The Limbs worker's work (limb-jobs.ts) on the real limbs package, in Node, with recordings
 // written by the crate's simulator (a three-module leg, a foot module walking).
-import { mkdtempSync, readFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -116,6 +116,50 @@ describe('limb jobs', () => {
     expect(worst).toBeLessThan(1);
     // Nothing but free movement after 12.5 s: the missing flexion is named.
     expect(late.limbError).toMatch(/no flexion of the hip alone/);
+  });
+
+  it('takes the relative heading from the joints: the same leg without magnetometers, the facing direction unknown', () => {
+    // The leg's files with their magnetometer columns dropped (6-axis modules).
+    const sixAxis = LEG.map((f) => {
+      const text = readFileSync(join(dir, f), 'utf8');
+      const name = `6d_${f}`;
+      writeFileSync(join(dir, name), text.replace(/^((?:[^,\n]*,){6}[^,\n]*)(?:,[^\n]*)?$/gm, '$1'));
+      return name;
+    });
+    const rec = open(sixAxis);
+    const joints = { ...OPTIONS, heading: 'joints' as const, facingDeg: 0 };
+    const r = analyseSession(limbs, rec, joints);
+    const windows = analyseSession(limbs, rec, {
+      ...joints,
+      flexionsS: [
+        [3, 6],
+        [6, 9],
+        [9, 12],
+      ],
+    });
+    const modules = analyseSession(limbs, rec, { ...OPTIONS, facingDeg: 0 });
+    rec.free();
+    expect(r.limbError).toBeUndefined();
+    const h = r.heading!;
+    expect(h.joints.map((j) => j.heading_source)).toEqual(['gyroscope', 'hinge constraint', 'hinge constraint']);
+    expect(h.modules.every((m) => !m.magnetometer)).toBe(true);
+    expect(h.warnings.join(' ')).toMatch(/hip: no magnetometer/);
+    expect(windows.heading!.flexion_windows_s).toEqual([
+      [3, 6],
+      [6, 9],
+      [9, 12],
+    ]);
+    // The knee's 60° flexion at 6.75 s, and the ankle's 30° at 9.75 s; each module's own
+    // heading (6D: each its own origin) gets neither right.
+    const at = (x: NonNullable<typeof r.limb>, t: number, j: number) => x.anglesDeg[9 * x.tS.findIndex((s) => s >= t) + j];
+    for (const x of [r.limb!, windows.limb!]) {
+      expect(at(x, 6.75, 3)).toBeGreaterThan(55);
+      expect(at(x, 6.75, 3)).toBeLessThan(65);
+      expect(Math.abs(at(x, 6.75, 4))).toBeLessThan(5);
+      expect(at(x, 9.75, 6)).toBeGreaterThan(25);
+      expect(at(x, 9.75, 6)).toBeLessThan(35);
+    }
+    expect(Math.abs(at(modules.limb!, 6.75, 4)) > 10 || Math.abs(at(modules.limb!, 6.75, 3) - 60) > 10).toBe(true);
   });
 
   it('gives gait from a single shank module when told so', () => {

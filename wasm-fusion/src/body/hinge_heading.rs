@@ -198,7 +198,9 @@ mod tests {
         for i in 0..t.len() {
             // Within half a window of the ends the window is one-sided: the drift then shows.
             let e = wrap_pi(delta[i] - true_offset(t[i]));
-            let tol = if t[i] < 4.0 || t[i] > 55.99 - 4.0 { 0.01 * 4.0 } else { 1e-3 };
+            // Inside, the samples' weights (|a_h| |b_h|, varying as the thigh swings) move the
+            // window's weighted centre by up to ~0.2 s, so the drift (0.01 rad/s) shows by ~2e-3.
+            let tol = if t[i] < 4.0 || t[i] > 55.99 - 4.0 { 0.01 * 4.0 } else { 3e-3 };
             assert!(e.abs() < tol, "offline at {}: {e}", t[i]);
             assert!(rating[i] > 0.5);
             let o = online.update(0.01, &p[i], &d[i]).unwrap();

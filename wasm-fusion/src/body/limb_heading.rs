@@ -62,7 +62,7 @@ pub struct LimbHeadingSettings {
 
 impl Default for LimbHeadingSettings {
     fn default() -> Self {
-        Self { heading: HingeHeadingSettings::default(), min_axis_share: 0.5, score_step_s: 0.05 }
+        Self { heading: HingeHeadingSettings::default(), min_axis_share: 0.7, score_step_s: 0.05 }
     }
 }
 
@@ -336,14 +336,21 @@ impl ConstrainedLimb {
 
         // 5: sources, shares, warnings; per-module disturbance.
         let has_mag = |k: usize| modules[k].mag_in_use.iter().any(|&m| m);
+        // Disturbed: the magnetometer not in use, once the filter first used it (before, it is
+        // still learning the room's reference field: `robust` takes its first 5 s).
         let disturbed: [Vec<bool>; 3] = [0, 1, 2].map(|k| {
-            if has_mag(k) {
-                modules[k].mag_in_use.iter().map(|&m| !m).collect()
-            } else {
-                vec![false; n]
+            let m = modules[k].mag_in_use;
+            match m.iter().position(|&u| u) {
+                Some(first) => (0..n).map(|i| i >= first && !m[i]).collect(),
+                None => vec![false; n],
             }
         });
-        let share = |v: &[bool]| v.iter().filter(|&&b| b).count() as f64 / v.len().max(1) as f64;
+        // From the reference pose on, or from the filter's first use of its magnetometer.
+        let share = |k: usize| {
+            let from = reference.start.max(modules[k].mag_in_use.iter().position(|&u| u).unwrap_or(n)).min(n);
+            let v = &disturbed[k][from..];
+            v.iter().filter(|&&b| b).count() as f64 / v.len().max(1) as f64
+        };
         let module_report = [0, 1, 2].map(|k| {
             let correction: Vec<f64> = if k == 0 || (axes_in_force[k].is_none() && k == 1) {
                 Vec::new()
@@ -354,7 +361,7 @@ impl ConstrainedLimb {
             };
             ModuleDisturbance {
                 magnetometer: has_mag(k),
-                disturbed_share: share(&disturbed[k]),
+                disturbed_share: share(k),
                 correction_rms_deg: (!correction.is_empty())
                     .then(|| (correction.iter().map(|c| c * c).sum::<f64>() / correction.len() as f64).sqrt()),
                 correction_max_deg: (!correction.is_empty())

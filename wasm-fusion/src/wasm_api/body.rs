@@ -14,11 +14,13 @@ use crate::body::flexion_windows::{find_flexion_windows, FlexionSearch};
 use crate::body::gait_analysis::{analyse_gait, GaitAnalysis};
 use crate::body::gait_events::{GaitEventSettings, Segment};
 use crate::body::joint_angles::{angle_names, limb_angles_deg};
+use crate::body::limb_heading::{ConstrainedLimb, LimbHeadingSettings, ModuleInput};
 use crate::body::limb_session::{LimbSession, ModuleSample};
 use crate::body::segment_chain::{Limb, SegmentChain, Side};
 use crate::body::session_csv::{gait_events_csv, joint_angles_csv};
 use crate::body::track_resample::resample_track;
-use crate::filters::SampleSeries;
+use crate::filters::{flags, SampleSeries};
+use crate::json::Json;
 use crate::orientation::Orientation;
 
 fn err(e: impl AsRef<str>) -> JsError {
@@ -45,6 +47,9 @@ struct ModuleTrack {
     quat_wxyz: Vec<f32>,
     /// Empty, or 3 per time.
     gyr_rad_s: Vec<f32>,
+    /// Per time: the filter held its heading to the magnetometer (`setFilterFlags`); empty:
+    /// never (6D, or not told).
+    mag_in_use: Vec<bool>,
 }
 
 impl ModuleTrack {
@@ -107,7 +112,19 @@ impl ModuleTracks {
         if !(gyr_rad_s.is_empty() || gyr_rad_s.len() == 3 * t_s.len()) {
             return Err(err("a gyroscope array does not have 3 values per time"));
         }
-        self.modules.push(ModuleTrack { t_s, quat_wxyz, gyr_rad_s });
+        self.modules.push(ModuleTrack { t_s, quat_wxyz, gyr_rad_s, mag_in_use: Vec::new() });
+        Ok(())
+    }
+
+    /// The filter's flags of module `k`'s track (one per time, as `trackFlags` gives them): where
+    /// the magnetometer was in use, for the constrained limb's heading sources and disturbance.
+    #[wasm_bindgen(js_name = setFilterFlags)]
+    pub fn set_filter_flags(&mut self, k: usize, filter_flags: &[u16]) -> Result<(), JsError> {
+        let m = self.modules.get_mut(k).ok_or_else(|| err("no module with that index"))?;
+        if filter_flags.len() != m.t_s.len() {
+            return Err(err("the flags do not have one value per time"));
+        }
+        m.mag_in_use = filter_flags.iter().map(|f| f & (flags::MAG_DISTURBED | flags::MAG_UNUSED) == 0).collect();
         Ok(())
     }
 }
@@ -211,8 +228,99 @@ impl LimbSessionJs {
         let q = [m[0].orientations_at(at_s)?, m[1].orientations_at(at_s)?, m[2].orientations_at(at_s)?];
         let segments: Vec<[Orientation; 3]> =
             (0..at_s.len()).map(|i| self.inner.segments(&[q[0][i], q[1][i], q[2][i]])).collect();
-        Ok(LimbTrackJs { t_s: at_s.to_vec(), chain: self.inner.chain.clone(), segments })
+        Ok(LimbTrackJs { t_s: at_s.to_vec(), chain: self.inner.chain.clone(), segments, heading_report: None })
     }
+}
+
+/// The limb with the relative heading of adjacent segments from their hinge-like joints
+/// (`body::limb_heading`: 6D modules, or 9D in a disturbed field), at the times `at_s` (module
+/// 0's samples where every filter has started): the reference pose `from_s`–`to_s`;
+/// `flexions_s` empty, or six values `[from, to]` per joint where each flexed alone, or
+/// `find_flexions` to find them (on the heading-corrected tracks); `lengths_m` empty or three.
+/// The track's `headingReportJson()` says per joint where its heading comes from, per module
+/// how disturbed its field was, and the warnings.
+#[wasm_bindgen(js_name = analyseConstrainedLimb)]
+#[allow(clippy::too_many_arguments)] // one call from the Limbs worker, every argument a setting
+pub fn analyse_constrained_limb(
+    limb_name: &str,
+    side: &str,
+    height_m: f64,
+    facing_deg: f64,
+    from_s: f64,
+    to_s: f64,
+    flexions_s: &[f64],
+    find_flexions: bool,
+    lengths_m: &[f64],
+    at_s: &[f64],
+    tracks: &ModuleTracks,
+) -> Result<LimbTrackJs, JsError> {
+    let side = Side::parse(side).ok_or_else(|| err(format!("unknown side '{side}' (left or right)")))?;
+    if !(height_m > 0.5 && height_m < 2.5) {
+        return Err(err(format!("body height {height_m} m is not plausible (0.5–2.5 m)")));
+    }
+    let limb = limb(limb_name)?;
+    let mut chain = SegmentChain::from_height(limb, side, height_m);
+    match lengths_m {
+        [] => {}
+        [a, b, c] if [a, b, c].iter().all(|v| v.is_finite() && **v > 0.0) => chain.lengths_m = [*a, *b, *c],
+        _ => return Err(err("three positive lengths in metres are needed")),
+    }
+    let m = tracks.three()?;
+    let samples = [m[0].samples_at(at_s)?, m[1].samples_at(at_s)?, m[2].samples_at(at_s)?];
+    let orientation: [Vec<Orientation>; 3] = [0, 1, 2].map(|k| samples[k].iter().map(|s| s.0).collect());
+    let gyr: [Vec<[f64; 3]>; 3] = [0, 1, 2].map(|k| samples[k].iter().map(|s| s.1).collect());
+    let mag: [Vec<bool>; 3] = [0, 1, 2].map(|k| {
+        let mt = &m[k];
+        if mt.mag_in_use.is_empty() {
+            return Vec::new();
+        }
+        at_s.iter().map(|&t| mt.mag_in_use[mt.t_s.partition_point(|&x| x < t).min(mt.t_s.len() - 1)]).collect()
+    });
+    let modules =
+        [0, 1, 2].map(|k| ModuleInput { orientation: &orientation[k], gyr_rad_s: &gyr[k], mag_in_use: &mag[k] });
+    let analyse = |windows| {
+        ConstrainedLimb::analyse(
+            chain.clone(),
+            facing_deg.to_radians(),
+            at_s,
+            modules,
+            (from_s, to_s),
+            windows,
+            LimbHeadingSettings::default(),
+        )
+        .map_err(err)
+    };
+    let mut constrained = analyse(None)?;
+    let windows = match flexions_s {
+        _ if find_flexions => {
+            let corrected = constrained.corrected_tracks([0, 1, 2].map(|k| &orientation[k][..]));
+            let with_gyr: Vec<Vec<ModuleSample>> =
+                (0..3).map(|k| corrected[k].iter().copied().zip(gyr[k].iter().copied()).collect()).collect();
+            Some(
+                find_flexion_windows(
+                    limb,
+                    at_s,
+                    [&with_gyr[0][..], &with_gyr[1][..], &with_gyr[2][..]],
+                    &FlexionSearch::from(to_s),
+                )
+                .map_err(err)?,
+            )
+        }
+        [] => None,
+        [a0, b0, a1, b1, a2, b2] => Some([(*a0, *b0), (*a1, *b1), (*a2, *b2)]),
+        _ => return Err(err("flexion windows: six values, [from, to] per joint")),
+    };
+    if windows.is_some() {
+        constrained = analyse(windows)?;
+    }
+    let segments: Vec<[Orientation; 3]> = (0..at_s.len())
+        .map(|i| constrained.segments_at([&orientation[0][i], &orientation[1][i], &orientation[2][i]], i))
+        .collect();
+    let mut report = constrained.report_json();
+    if let (Json::Obj(fields), Some(w)) = (&mut report, windows) {
+        fields.push(("flexion_windows_s".into(), Json::Arr(w.iter().map(|&(a, b)| Json::nums(&[a, b])).collect())));
+    }
+    Ok(LimbTrackJs { t_s: at_s.to_vec(), chain, segments, heading_report: Some(report.pretty()) })
 }
 
 /// Segment orientations of a limb over time, and what follows from them.
@@ -221,6 +329,8 @@ pub struct LimbTrackJs {
     t_s: Vec<f64>,
     chain: SegmentChain,
     segments: Vec<[Orientation; 3]>,
+    /// The constrained limb's report (`analyseConstrainedLimb`), else `None`.
+    heading_report: Option<String>,
 }
 
 impl LimbTrackJs {
@@ -252,6 +362,21 @@ impl LimbTrackJs {
         let n = self.t_s.len();
         let frame_time = if n > 1 { (self.t_s[n - 1] - self.t_s[0]) / (n - 1) as f64 } else { 0.01 };
         bvh_text(&self.chain, frame_time, &self.segments)
+    }
+
+    /// Segment lengths, m (proximal first).
+    #[wasm_bindgen(js_name = lengthsM)]
+    pub fn lengths_m(&self) -> Vec<f64> {
+        self.chain.lengths_m.to_vec()
+    }
+
+    /// The heading report of a constrained limb (JSON: `joints` with `heading_source`,
+    /// `trusted`, `axis_share`; `modules` with `magnetometer`, `mag_disturbed_share`,
+    /// `heading_correction_rms_deg`; `warnings`), or `undefined` for a limb aligned from the
+    /// modules' own headings.
+    #[wasm_bindgen(js_name = headingReportJson)]
+    pub fn heading_report_json(&self) -> Option<String> {
+        self.heading_report.clone()
     }
 
     /// CSV of the joint angles.

@@ -1,7 +1,7 @@
 // What the Limbs worker does, as plain functions over the loaded limbs package (the app's package
 // plus the body API), so the same code runs in the worker and in Node tests.
 import type * as Limbs from '../wasm-pkg-limbs/wasm_fusion.js';
-import type { BilateralReport, GaitData, GaitReport, LimbOptions, LimbResult } from './limb-messages';
+import type { BilateralReport, GaitData, GaitReport, HeadingReport, LimbOptions, LimbResult } from './limb-messages';
 import type { TrackWindow } from './module-track';
 
 type LimbsModule = typeof Limbs;
@@ -30,12 +30,21 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
           wasm,
           [a, b, c].map((m) => ({ tS: t(m), quatWxyz: q(m), gyrRadS: rec.gyrRadS(m) })),
         );
-        session = newLimbSession(wasm, options, tracks);
-        const windows = options.flexionsS === 'auto' ? foundWindows(wasm, tracks, options.limb, options.referenceToS) : options.flexionsS;
-        if (windows?.length) {
-          if (windows.length !== 3) throw new Error('give a flexion window for each of the three joints (or none)');
-          result.axisQuality = windows.map(([from, to], k) => session!.refineWithFlexion(k, from, to, tracks!));
-          result.flexionWindowsS = windows;
+        const joints = options.heading === 'joints';
+        if (joints) for (const [k, m] of [a, b, c].entries()) tracks.setFilterFlags(k, rec.trackFlags(m, FILTER));
+        const windows = joints
+          ? options.flexionsS
+          : options.flexionsS === 'auto'
+            ? foundWindows(wasm, tracks, options.limb, options.referenceToS)
+            : options.flexionsS;
+        if (Array.isArray(windows) && windows.length && windows.length !== 3)
+          throw new Error('give a flexion window for each of the three joints (or none)');
+        if (!joints) {
+          session = newLimbSession(wasm, options, tracks);
+          if (Array.isArray(windows) && windows.length) {
+            result.axisQuality = windows.map(([from, to], k) => session!.refineWithFlexion(k, from, to, tracks!));
+            result.flexionWindowsS = windows;
+          }
         }
         // Draw from the first time every module's filter has started (before, its output is a
         // placeholder identity, flag not_initialised).
@@ -53,7 +62,23 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
             all.findIndex((x) => x >= startS),
           ),
         );
-        track = session.track(at, tracks);
+        if (joints) {
+          track = wasm.analyseConstrainedLimb(
+            options.limb,
+            options.side,
+            options.heightM,
+            options.facingDeg,
+            options.referenceFromS,
+            options.referenceToS,
+            Float64Array.from(Array.isArray(windows) ? windows.flat() : []),
+            windows === 'auto',
+            Float64Array.from(options.lengthsM ?? []),
+            at,
+            tracks,
+          );
+          result.heading = JSON.parse(track.headingReportJson() ?? '{}') as HeadingReport;
+          result.flexionWindowsS = result.heading.flexion_windows_s;
+        } else track = session!.track(at, tracks);
         const limb = options.limb;
         result.limb = {
           tS: at,
@@ -61,7 +86,7 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
           anglesDeg: track.anglesDeg(),
           angleNames: wasm.jointAngleNames(limb),
           jointNames: jointNames(limb),
-          lengthsM: Array.from(session.lengthsM()),
+          lengthsM: Array.from(track.lengthsM()),
         };
         result.bvh = track.bvh();
         result.anglesCsv = track.anglesCsv();

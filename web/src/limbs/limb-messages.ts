@@ -22,6 +22,25 @@ export interface LimbOptions {
    * default) or 'shank' (heel strike and toe off only; foot flat and heel off are null). The
    * lower limb's gait always comes from its third module, the foot. */
   gaitSegment?: 'foot' | 'shank';
+  /** Where adjacent segments' relative heading comes from: 'joints' (the hinge constraints of
+   * knee/elbow and ankle/wrist, `analyseConstrainedLimb`: 6D modules, or 9D in a disturbed
+   * field) or 'modules' (each module's own heading: the static pose and the flexion
+   * refinement; needs 9D in an undisturbed field). Omitted: 'modules'. */
+  heading?: 'joints' | 'modules';
+}
+
+/** The constrained limb's report (`LimbTrackJs.headingReportJson`, docs/body.md). */
+export interface HeadingReport {
+  joints: { joint: string; heading_source: string; trusted: boolean; axis_share: number | null }[];
+  modules: {
+    segment: string;
+    magnetometer: boolean;
+    mag_disturbed_share: number;
+    heading_correction_rms_deg: number | null;
+    heading_correction_max_deg: number | null;
+  }[];
+  warnings: string[];
+  flexion_windows_s?: [number, number][];
 }
 
 export interface LimbData {
@@ -91,6 +110,8 @@ export interface LimbResult {
   axisQuality?: number[];
   /** The flexion windows the refinement used (typed or found), s, proximal joint first. */
   flexionWindowsS?: [number, number][];
+  /** With `heading: 'joints'`: per joint its heading source, per module its field, warnings. */
+  heading?: HeadingReport;
   gait?: GaitData;
   gaitError?: string;
   /** Exports, built in the worker. */

@@ -41,6 +41,8 @@ function frame() {
     flexions: input('limb-flexions'),
     flexionsAuto: input('limb-flexions-auto'),
     modules: input('limb-modules'),
+    heading: byId('limb-heading', HTMLSelectElement),
+    headingReport: byId('limb-heading-report'),
     gaitSegment: byId('limb-gait-segment', HTMLSelectElement),
     open: input('limb-open'),
     analyse: byId('limb-analyse', HTMLButtonElement),
@@ -208,6 +210,7 @@ export class LimbView implements Tab {
             .filter(Boolean)
             .map((w) => w.split('-').map(Number) as [number, number]),
       gaitSegment: el.gaitSegment.value as LimbOptions['gaitSegment'],
+      heading: el.heading.value as LimbOptions['heading'],
     };
   }
 
@@ -251,6 +254,7 @@ export class LimbView implements Tab {
     if (r.gaitError) notes.push(`gait: ${r.gaitError}`);
     if (!r.limb && !r.limbError) notes.push('limb: three modules are needed');
     this.status(notes.join(' · '), Boolean(r.limbError));
+    this.showHeading(r.heading);
     try {
       this.showLimb();
       this.showGait(r.gait);
@@ -259,6 +263,35 @@ export class LimbView implements Tab {
       return this.status(`could not show the result: ${(e as Error).message}`, true);
     }
     setHook('limbs', r.limb ? 'limb' : r.gait ? 'gait' : 'none');
+  }
+
+  /** Per joint where its heading comes from, per module how disturbed its field was (share of
+   * the time its filter did not use the magnetometer; the turn the constraint applied), and the
+   * warnings of joints whose angles cannot be trusted. */
+  private showHeading(h: LimbResult['heading']): void {
+    if (!h) {
+      render(nothing, this.el.headingReport);
+      return;
+    }
+    const pct = (x: number) => `${(100 * x).toFixed(0)} %`;
+    render(
+      html`<table class="heading-table">
+          <thead><tr><th>joint</th><th>heading from</th><th>axis</th></tr></thead>
+          <tbody>${h.joints.map(
+            (j) =>
+              html`<tr class=${j.trusted ? '' : 'error'}><td>${j.joint}</td><td>${j.heading_source}${j.trusted ? '' : ' (not trusted)'}</td><td>${j.axis_share === null ? '–' : pct(j.axis_share)}</td></tr>`,
+          )}</tbody>
+        </table>
+        <table class="heading-table">
+          <thead><tr><th>module</th><th>magnetometer</th><th>field disturbed</th><th>constraint turn RMS °</th></tr></thead>
+          <tbody>${h.modules.map(
+            (m) =>
+              html`<tr><td>${m.segment.replace(/_/g, ' ')}</td><td>${m.magnetometer ? 'yes' : 'no'}</td><td>${m.magnetometer ? pct(m.mag_disturbed_share) : '–'}</td><td>${m.heading_correction_rms_deg === null ? '–' : m.heading_correction_rms_deg.toFixed(1)}</td></tr>`,
+          )}</tbody>
+        </table>
+        ${h.warnings.map((w) => html`<p class="error limb-warning">${w}</p>`)}`,
+      this.el.headingReport,
+    );
   }
 
   private showLimb(): void {
