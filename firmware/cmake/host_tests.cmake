@@ -32,6 +32,7 @@ fw_test(test_fat32 src/hal/host/file_block_dev.c)
 fw_test(test_lsm9ds0)
 fw_test(test_sim)
 fw_test(test_device src/hal/host/file_block_dev.c src/hal/host/flash_model.c)
+fw_test(test_device_vectors src/hal/host/flash_model.c)
 fw_test(test_sd_spi src/hal/host/file_block_dev.c src/hal/host/sd_card_model.c)
 fw_test(test_rn41 src/hal/host/rn41_model.c)
 

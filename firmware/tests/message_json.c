@@ -65,9 +65,15 @@ static const char *type_name(uint8_t t) {
     }
 }
 
+static void calibration_to_json(cJSON *o, const calibration_t *v) {
+    CALIBRATION_FIELDS(TO_S, TO_A)
+    cJSON_AddBoolToObject(o, "crc_ok", calibration_crc_ok(v));
+}
+
 cJSON *message_to_json(const msg_t *m, uint8_t seq) {
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "type", type_name(m->type));
+    cJSON_AddNumberToObject(o, "version", m->version);
     cJSON_AddNumberToObject(o, "seq", seq);
     switch (m->type) {
     case MSG_SAMPLE: {
@@ -81,8 +87,8 @@ cJSON *message_to_json(const msg_t *m, uint8_t seq) {
         cJSON_DeleteItemFromObject(o, "power");
         cJSON_AddBoolToObject(o, "charging", v->power & POWER_CHARGING);
         cJSON_AddBoolToObject(o, "power_good", v->power & POWER_GOOD);
-        cJSON_ReplaceItemInObject(o, "sd_state",
-                                  cJSON_CreateString(v->sd_state < 5 ? sd_names[v->sd_state] : "unknown"));
+        /* an enum value without a name: its number */
+        if (v->sd_state < 5) cJSON_ReplaceItemInObject(o, "sd_state", cJSON_CreateString(sd_names[v->sd_state]));
         break;
     }
     case MSG_DEVICE_INFO: {
@@ -106,16 +112,17 @@ cJSON *message_to_json(const msg_t *m, uint8_t seq) {
     case MSG_NACK: {
         const msg_nack_t *v = &m->u.nack;
         NACK_FIELDS(TO_S, TO_A)
-        cJSON_ReplaceItemInObject(o, "reason", cJSON_CreateString(v->reason <= 10 ? nack_names[v->reason] : "unknown"));
+        if (v->reason >= 1 && v->reason <= 10)
+            cJSON_ReplaceItemInObject(o, "reason", cJSON_CreateString(nack_names[v->reason]));
         break;
     }
-    case MSG_CAL_SET:
     case MSG_CALIBRATION: {
-        const calibration_t *v = &m->u.calibration;
-        CALIBRATION_FIELDS(TO_S, TO_A)
-        cJSON_AddBoolToObject(o, "crc_ok", calibration_crc_ok(v));
+        const msg_calibration_t *v = &m->u.calibration;
+        REPLY_FIELDS(TO_S, TO_A)
+        calibration_to_json(o, &v->block);
         break;
     }
+    case MSG_CAL_SET: calibration_to_json(o, &m->u.cal_set); break;
     case MSG_CAL_ACK: {
         const msg_cal_ack_t *v = &m->u.cal_ack;
         CAL_ACK_FIELDS(TO_S, TO_A)
@@ -146,7 +153,9 @@ cJSON *message_to_json(const msg_t *m, uint8_t seq) {
     return o;
 }
 
+/* An enum field: its name, or the number of a value without one. */
 static int index_of(const char *const *names, int n, const cJSON *s) {
+    if (cJSON_IsNumber(s)) return (int)s->valuedouble;
     for (int i = 0; i < n; i++)
         if (cJSON_IsString(s) && strcmp(names[i], s->valuestring) == 0) return i;
     return -1;
@@ -157,6 +166,7 @@ bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
     if (!cJSON_IsString(t)) return false;
     memset(m, 0, sizeof *m);
     *seq = (uint8_t)get(o, "seq");
+    m->version = (uint8_t)get(o, "version");
     static const uint8_t types[] = {MSG_SAMPLE, MSG_STATUS,  MSG_DEVICE_INFO, MSG_LOG_START,   MSG_COMMAND, MSG_ACK,
                                     MSG_NACK,   MSG_CAL_GET, MSG_CAL_SET,     MSG_CALIBRATION, MSG_CAL_ACK};
     m->type = 0;
@@ -204,9 +214,18 @@ bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
         return true;
     }
     case MSG_CAL_GET: return true;
-    case MSG_CAL_SET:
+    case MSG_CAL_SET: {
+        calibration_t *v = &m->u.cal_set;
+        CALIBRATION_FIELDS(FROM_S, FROM_A)
+        return true;
+    }
     case MSG_CALIBRATION: {
-        calibration_t *v = &m->u.calibration;
+        msg_calibration_t *r = &m->u.calibration;
+        {
+            msg_calibration_t *v = r;
+            REPLY_FIELDS(FROM_S, FROM_A)
+        }
+        calibration_t *v = &r->block;
         CALIBRATION_FIELDS(FROM_S, FROM_A)
         return true;
     }

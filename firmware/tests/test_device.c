@@ -286,32 +286,94 @@ static void test_calibration_round_trip_and_flash(void **state) {
     memset(&r, 0, sizeof r);
     rig_boot(&r, false, NULL);
     msg_t set = {.type = MSG_CAL_SET};
-    true_calibration(&set.u.calibration);
-    set.u.calibration.crc ^= 1;
+    true_calibration(&set.u.cal_set);
+    set.u.cal_set.crc ^= 1;
     send_msg(&r, &set);
     expect_nack(NACK_BAD_CAL_CRC);
-    set.u.calibration.crc ^= 1;
+    set.u.cal_set.crc ^= 1;
     send_msg(&r, &set);
     const msg_t *a = last(MSG_CAL_ACK);
     assert_non_null(a);
-    assert_int_equal(a->u.cal_ack.crc, set.u.calibration.crc);
+    assert_int_equal(a->u.cal_ack.crc, set.u.cal_set.crc);
     msg_t get = {.type = MSG_CAL_GET};
     send_msg(&r, &get);
     const msg_t *c = last(MSG_CALIBRATION);
     assert_non_null(c);
-    assert_memory_equal(c->u.calibration.acc_x, set.u.calibration.acc_x, sizeof set.u.calibration.acc_x);
-    assert_true(calibration_crc_ok(&c->u.calibration));
+    assert_memory_equal(c->u.calibration.block.acc_x, set.u.cal_set.acc_x, sizeof set.u.cal_set.acc_x);
+    assert_true(calibration_crc_ok(&c->u.calibration.block));
     command(&r, OP_SET_NODE_ID, 2);
     command(&r, OP_SET_RATE, 25);
     command(&r, OP_SAVE_CALIBRATION, 0);
     expect_ack(OP_SAVE_CALIBRATION);
     /* After a reboot the saved set is in force, with the node id and rate. */
     rig_boot(&r, true, NULL);
-    assert_false(r.dev.cal_default);
+    assert_true(r.dev.cal_converts);
+    assert_false(r.dev.cal_unsaved);
     assert_int_equal(r.dev.node_id, 2);
     assert_int_equal(r.dev.rate_hz, 25);
     assert_int_equal(r.dev.cal.cal_seq, 1);
-    assert_true(r.dev.cal.acc_x[0] == set.u.calibration.acc_x[0]);
+    assert_true(r.dev.cal.acc_x[0] == set.u.cal_set.acc_x[0]);
+}
+
+/* cal_seq: a CAL_SET's is kept as the host sent it (CAL_ACK and CAL_GET show it) until a save,
+ * which numbers the set from the flash store (newest stored + 1) and recomputes its CRC; the
+ * set in force takes that number. STATUS says "unsaved" from the CAL_SET to the save. */
+static void test_cal_seq_is_the_hosts_until_a_save_numbers_it(void **state) {
+    (void)state;
+    static rig_t r;
+    memset(&r, 0, sizeof r);
+    rig_boot(&r, false, NULL);
+    for (uint32_t k = 1; k <= 2; k++) {
+        msg_t set = {.type = MSG_CAL_SET};
+        true_calibration(&set.u.cal_set);
+        set.u.cal_set.cal_seq = 42;
+        set.u.cal_set.crc = calibration_crc(&set.u.cal_set);
+        const uint8_t set_seq = r.host_seq;
+        send_msg(&r, &set);
+        const msg_cal_ack_t *a = &last(MSG_CAL_ACK)->u.cal_ack;
+        assert_int_equal(a->cal_seq, 42);
+        assert_int_equal(a->req_seq, set_seq);
+        assert_int_equal(a->req_type, MSG_CAL_SET);
+        command(&r, OP_GET_STATUS, 0);
+        assert_true(last(MSG_STATUS)->u.status.flags & STATUS_CAL_UNSAVED);
+        command(&r, OP_SAVE_CALIBRATION, 0);
+        expect_ack(OP_SAVE_CALIBRATION);
+        msg_t get = {.type = MSG_CAL_GET};
+        send_msg(&r, &get);
+        const calibration_t *c = &last(MSG_CALIBRATION)->u.calibration.block;
+        assert_int_equal(c->cal_seq, k); /* the store's numbering: 1 on an empty store, then 2 */
+        assert_true(calibration_crc_ok(c));
+        assert_true(c->crc != set.u.cal_set.crc);
+        command(&r, OP_GET_STATUS, 0);
+        assert_false(last(MSG_STATUS)->u.status.flags & STATUS_CAL_UNSAVED);
+    }
+}
+
+/* The start-up gyroscope measurement replaces the offset and σ of the set in force when it
+ * completes (≈ 1.3 s after boot, the module still), also of a set a CAL_SET put in force before
+ * then: CAL_GET shows the measured values and the block's new CRC, the rest as sent. */
+static void test_the_start_up_measurement_replaces_the_gyroscope_part_of_an_early_cal_set(void **state) {
+    (void)state;
+    static rig_t r;
+    memset(&r, 0, sizeof r);
+    rig_boot(&r, false, NULL);
+    r.sim.errors.gyr_offset[0] = 150;
+    msg_t set = {.type = MSG_CAL_SET};
+    true_calibration(&set.u.cal_set);
+    set.u.cal_set.gyr_offset[0] = 10, set.u.cal_set.gyr_sigma[0] = 2;
+    set.u.cal_set.crc = calibration_crc(&set.u.cal_set);
+    run_for(&r, 100000); /* before the measurement has begun (200 ms settling, then 100 samples) */
+    send_msg(&r, &set);
+    assert_int_equal(last(MSG_CAL_ACK)->u.cal_ack.crc, set.u.cal_set.crc);
+    run_for(&r, 3000000);
+    msg_t get = {.type = MSG_CAL_GET};
+    send_msg(&r, &get);
+    const calibration_t *c = &last(MSG_CALIBRATION)->u.calibration.block;
+    assert_float_equal(c->gyr_offset[0], 150, 2);
+    assert_true(c->gyr_sigma[0] > 0 && c->gyr_sigma[0] != 2.0f);
+    assert_memory_equal(c->acc_x, set.u.cal_set.acc_x, sizeof c->acc_x);
+    assert_true(calibration_crc_ok(c) && c->crc != set.u.cal_set.crc);
+    assert_false(r.dev.gyr_offset_stored);
 }
 
 static void test_orientation_and_injected_errors(void **state) {
@@ -320,7 +382,7 @@ static void test_orientation_and_injected_errors(void **state) {
     memset(&r, 0, sizeof r);
     rig_boot(&r, false, NULL);
     msg_t set = {.type = MSG_CAL_SET};
-    true_calibration(&set.u.calibration);
+    true_calibration(&set.u.cal_set);
     send_msg(&r, &set);
     run_for(&r, 3000000);
     double good = angle_to_truth_deg(&r);
@@ -337,9 +399,9 @@ static void test_orientation_and_injected_errors(void **state) {
     double bad = angle_to_truth_deg(&r);
     assert_true(bad > 5.0);
     /* ... and the calibration that removes it brings it back. */
-    true_calibration(&set.u.calibration);
-    set.u.calibration.acc_x[9] = -3300 * 0.061e-3f;
-    set.u.calibration.crc = calibration_crc(&set.u.calibration);
+    true_calibration(&set.u.cal_set);
+    set.u.cal_set.acc_x[9] = -3300 * 0.061e-3f;
+    set.u.cal_set.crc = calibration_crc(&set.u.cal_set);
     send_msg(&r, &set);
     run_for(&r, 5000000);
     assert_true(angle_to_truth_deg(&r) < 1.5);
@@ -562,6 +624,8 @@ int main(void) {
         cmocka_unit_test(test_info_and_streaming),
         cmocka_unit_test(test_bad_input_is_nacked_or_dropped),
         cmocka_unit_test(test_calibration_round_trip_and_flash),
+        cmocka_unit_test(test_cal_seq_is_the_hosts_until_a_save_numbers_it),
+        cmocka_unit_test(test_the_start_up_measurement_replaces_the_gyroscope_part_of_an_early_cal_set),
         cmocka_unit_test(test_orientation_and_injected_errors),
         cmocka_unit_test(test_moving_at_start_up_keeps_the_stored_offset),
         cmocka_unit_test(test_start_up_measurement_after_power_on),

@@ -29,8 +29,18 @@ static void nack(device_t *d, uint8_t seq, uint8_t type, uint8_t opcode, uint8_t
     send(d, &m, false);
 }
 
-static void device_info(const device_t *d, msg_device_info_t *i) {
+/* The answers name their request (docs/protocol.md, "Requests and answers"); the messages nobody
+ * asked for (STATUS once a second, the SD log's header) name none: all three fields 0. */
+typedef struct {
+    uint8_t seq, type, opcode;
+} request_t;
+static const request_t unasked = {0, 0, 0};
+
+static void device_info(const device_t *d, request_t q, msg_device_info_t *i) {
     *i = (msg_device_info_t){
+        .req_seq = q.seq,
+        .req_type = q.type,
+        .opcode = q.opcode,
         .fw_version = {FW_VERSION_MAJOR, FW_VERSION_MINOR, FW_VERSION_PATCH},
         .protocol_version = PROTOCOL_VERSION,
         .node_id = d->node_id,
@@ -42,6 +52,7 @@ static void device_info(const device_t *d, msg_device_info_t *i) {
         .gyr_mdps_per_lsb = d->imu.gyr_mdps_per_lsb,
         .mag_mgauss_per_lsb = d->imu.mag_mgauss_per_lsb,
         .max_rate_hz = RATE_MAX_HZ,
+        .protocol_revision = PROTOCOL_REVISION,
     };
     memcpy(i->serial, d->serial, 12);
 }
@@ -49,10 +60,11 @@ static void device_info(const device_t *d, msg_device_info_t *i) {
 static uint16_t board_status(const device_t *d) { return d->io.board_status ? d->io.board_status(d->io.ctx) : 0; }
 static bool supply_low(const device_t *d) { return board_status(d) & STATUS_LOW_SUPPLY; }
 
-static msg_t status_message(const device_t *d, uint64_t now_us) {
+static msg_t status_message(const device_t *d, request_t q, uint64_t now_us) {
     bool logging = d->log && sd_log_is_open(d->log);
     msg_t m = {.type = MSG_STATUS};
     msg_status_t *s = &m.u.status;
+    s->req_seq = q.seq, s->req_type = q.type, s->opcode = q.opcode;
     s->t_us = now_us;
     s->battery_mv = d->io.battery_mv ? d->io.battery_mv(d->io.ctx) : 0;
     s->power = d->io.power_flags ? d->io.power_flags(d->io.ctx) : 0;
@@ -63,14 +75,15 @@ static msg_t status_message(const device_t *d, uint64_t now_us) {
     s->node_id = d->node_id;
     s->flags =
         (uint16_t)((d->streaming ? STATUS_STREAMING : 0) | (logging ? STATUS_LOGGING : 0) |
-                   (d->gyr_offset_stored ? STATUS_GYR_OFFSET_STORED : 0) | (d->cal_default ? STATUS_CAL_DEFAULT : 0) |
-                   (d->sim ? STATUS_SIMULATED : 0) | (d->sensor_fault ? STATUS_SENSOR_FAULT : 0) | board_status(d));
+                   (d->gyr_offset_stored ? STATUS_GYR_OFFSET_STORED : 0) | (d->cal_converts ? 0 : STATUS_CAL_DEFAULT) |
+                   (d->sim ? STATUS_SIMULATED : 0) | (d->sensor_fault ? STATUS_SENSOR_FAULT : 0) |
+                   (d->cal_unsaved ? STATUS_CAL_UNSAVED : 0) | board_status(d));
     s->log_file = logging ? d->log->file_no : 0;
     return m;
 }
 
-static void send_status(device_t *d, uint64_t now_us) {
-    msg_t m = status_message(d, now_us);
+static void send_status(device_t *d, request_t q, uint64_t now_us) {
+    msg_t m = status_message(d, q, now_us);
     send(d, &m, false);
 }
 
@@ -93,8 +106,8 @@ void device_init(device_t *d, const device_io_t *io, spi_dev_t imu_g, spi_dev_t 
         if (settings.rate_hz >= RATE_MIN_HZ && settings.rate_hz <= RATE_MAX_HZ) d->rate_hz = settings.rate_hz;
     } else {
         calibration_identity(&d->cal);
-        d->cal_default = true;
     }
+    d->cal_converts = calibration_converts(&d->cal);
     /* Until the start-up measurement says otherwise, the stored offset is what we have. */
     d->gyr_offset_stored = true;
     gyro_startup_init(&d->gyro, DEVICE_DEFAULT_RATE_HZ);
@@ -128,8 +141,8 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
             nack(d, seq, MSG_COMMAND, op, NACK_SD_ERROR);
             return;
         }
-        msg_t info = {.type = MSG_DEVICE_INFO}, cal = {.type = MSG_CALIBRATION, .u.calibration = d->cal};
-        device_info(d, &info.u.device_info);
+        msg_t info = {.type = MSG_DEVICE_INFO}, cal = {.type = MSG_CALIBRATION, .u.calibration.block = d->cal};
+        device_info(d, unasked, &info.u.device_info);
         if (sd_log_start(d->log, now_us, d->rate_hz, &info, &cal) != 0) {
             nack(d, seq, MSG_COMMAND, op, NACK_SD_ERROR);
             return;
@@ -144,13 +157,15 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
         break;
     case OP_SET_NODE_ID: d->node_id = c->arg.node_id; break;
     case OP_SAVE_CALIBRATION:
-        /* Below the PVD threshold the flash may not erase or program (x32 needs VDD ≥ 2.7 V). */
+        /* Below the PVD threshold the flash may not erase or program (x32 needs VDD ≥ 2.7 V). The
+         * store numbers the set (newest stored cal_seq + 1) and the set in force takes that
+         * number and its CRC. */
         if (!d->flash || supply_low(d) ||
             flash_store_save(d->flash, &d->cal, &(flash_settings_t){d->node_id, d->rate_hz}) != 0) {
             nack(d, seq, MSG_COMMAND, op, NACK_FLASH_ERROR);
             return;
         }
-        d->cal_default = false;
+        d->cal_unsaved = false;
         break;
     case OP_REBOOT:
         ack(d, seq, MSG_COMMAND, op);
@@ -159,11 +174,11 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
         return;
     case OP_GET_INFO: {
         msg_t m = {.type = MSG_DEVICE_INFO};
-        device_info(d, &m.u.device_info);
+        device_info(d, (request_t){seq, MSG_COMMAND, op}, &m.u.device_info);
         send(d, &m, false);
         return;
     }
-    case OP_GET_STATUS: send_status(d, now_us); return;
+    case OP_GET_STATUS: send_status(d, (request_t){seq, MSG_COMMAND, op}, now_us); return;
 #if FW_SIMULATED
     /* Test-only commands: compiled into the simulated-sensor builds only. */
     case OP_SIM_SET_MOTION:
@@ -197,23 +212,34 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
 }
 
 static void handle(device_t *d, uint8_t seq, const msg_t *m, uint64_t now_us) {
+    /* Version 1 frames decode, but this device speaks version 2 only: the NACK (a version-2
+     * frame) tells the host which version to use. */
+    if (m->version != PROTOCOL_VERSION) {
+        nack(d, seq, m->type, m->type == MSG_COMMAND ? m->u.command.opcode : 0, NACK_BAD_VERSION);
+        return;
+    }
     switch (m->type) {
     case MSG_COMMAND: handle_command(d, seq, &m->u.command, now_us); break;
     case MSG_CAL_GET: {
-        msg_t r = {.type = MSG_CALIBRATION, .u.calibration = d->cal};
+        msg_t r = {.type = MSG_CALIBRATION,
+                   .u.calibration = {.req_seq = seq, .req_type = MSG_CAL_GET, .opcode = 0, .block = d->cal}};
         send(d, &r, false);
         break;
     }
     case MSG_CAL_SET: {
-        const calibration_t *c = &m->u.calibration;
+        const calibration_t *c = &m->u.cal_set;
         if (!calibration_crc_ok(c)) {
             nack(d, seq, MSG_CAL_SET, 0, NACK_BAD_CAL_CRC);
         } else if (!calibration_valid(c)) {
             nack(d, seq, MSG_CAL_SET, 0, NACK_BAD_ARGUMENT);
         } else {
+            /* In force as sent (its cal_seq too, until a save numbers it). A start-up measurement
+             * still running replaces its gyroscope part when it completes, as any set's. */
             d->cal = *c;
-            d->cal_default = false;
-            msg_t r = {.type = MSG_CAL_ACK, .u.cal_ack = {.cal_seq = c->cal_seq, .crc = c->crc}};
+            d->cal_converts = calibration_converts(c);
+            d->cal_unsaved = true;
+            msg_t r = {.type = MSG_CAL_ACK,
+                       .u.cal_ack = {.req_seq = seq, .req_type = MSG_CAL_SET, .cal_seq = c->cal_seq, .crc = c->crc}};
             send(d, &r, false);
         }
         break;
@@ -283,7 +309,7 @@ static void take_sample(device_t *d, uint64_t now_us) {
     s->temp_cdeg = raw.temp_cdeg;
     memcpy(s->quat_wxyz, d->ahrs.q, sizeof s->quat_wxyz);
     s->flags =
-        (uint16_t)((d->cal_default ? 0 : SAMPLE_CALIBRATED) | (d->gyr_offset_stored ? SAMPLE_GYR_OFFSET_STORED : 0) |
+        (uint16_t)((d->cal_converts ? SAMPLE_CALIBRATED : 0) | (d->gyr_offset_stored ? SAMPLE_GYR_OFFSET_STORED : 0) |
                    (fault ? SAMPLE_SENSOR_FAULT : 0) | (clipped ? SAMPLE_CLIPPED : 0) |
                    (d->sim ? SAMPLE_SIMULATED : 0) | (logging ? SAMPLE_LOGGING : 0));
     if (d->streaming) send(d, &m, true);
@@ -320,10 +346,10 @@ void device_poll(device_t *d, uint64_t now_us) {
     if (d->log && sd_log_is_open(d->log) && supply_low(d)) sd_log_stop(d->log);
     if (now_us >= d->next_status_us) {
         d->next_status_us = now_us + DEVICE_STATUS_PERIOD_US;
-        if (d->streaming) send_status(d, now_us);
+        if (d->streaming) send_status(d, unasked, now_us);
         /* The log gets a STATUS every second too (docs/protocol.md): its battery and drop track. */
         if (d->log && sd_log_is_open(d->log)) {
-            msg_t m = status_message(d, now_us);
+            msg_t m = status_message(d, unasked, now_us);
             sd_log_write(d->log, &m);
         }
         if (d->log) sd_log_tick(d->log, now_us);

@@ -17,7 +17,7 @@
 #include "sim/lsm9ds0_sim.h"
 
 #define FW_VERSION_MAJOR 0
-#define FW_VERSION_MINOR 1
+#define FW_VERSION_MINOR 2
 #define FW_VERSION_PATCH 0
 #define DEVICE_DEFAULT_RATE_HZ 100u
 #define DEVICE_STATUS_PERIOD_US 1000000u
@@ -53,8 +53,10 @@ typedef struct {
 
     uint8_t rate_hz, node_id;
     bool streaming;
-    calibration_t cal;
-    bool cal_default, gyr_offset_stored, sensor_fault;
+    calibration_t cal;  /* the set in force */
+    bool cal_converts;  /* it converts the accelerometer or magnetometer (not both identity) */
+    bool cal_unsaved;   /* it came from a CAL_SET not saved since */
+    bool gyr_offset_stored, sensor_fault;
     gyro_startup_t gyro;
     madgwick_t ahrs;
     lsm9ds0_raw_t last_raw;

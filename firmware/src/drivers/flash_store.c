@@ -16,8 +16,10 @@
 #define SLOT_LEN (COMMIT_OFFSET + 4u)
 _Static_assert(COMMIT_OFFSET % 4 == 0, "flash words are 4 bytes");
 
+/* The block as on the wire: CAL_SET's payload is exactly the block (CALIBRATION's has a reply
+ * prefix before it). */
 static void pack_cal(const calibration_t *c, uint8_t *out) {
-    msg_t m = {.type = MSG_CALIBRATION, .u.calibration = *c};
+    msg_t m = {.type = MSG_CAL_SET, .u.cal_set = *c};
     msg_pack(&m, out);
 }
 
@@ -29,9 +31,9 @@ static bool read_slot(const flash_dev_t *f, unsigned slot, calibration_t *c, fla
     p = buf + COMMIT_OFFSET;
     if (le_get_u32(&p) != crc32(buf, COMMIT_OFFSET)) return false;
     msg_t m;
-    if (msg_unpack(MSG_CALIBRATION, buf + BLOCK_OFFSET, CALIBRATION_LEN, &m) != MSG_OK) return false;
-    if (!calibration_valid(&m.u.calibration)) return false;
-    *c = m.u.calibration;
+    if (msg_unpack(PROTOCOL_VERSION, MSG_CAL_SET, buf + BLOCK_OFFSET, CALIBRATION_LEN, &m) != MSG_OK) return false;
+    if (!calibration_valid(&m.u.cal_set)) return false;
+    *c = m.u.cal_set;
     *settings = (flash_settings_t){.node_id = buf[SETTINGS_OFFSET], .rate_hz = buf[SETTINGS_OFFSET + 1]};
     return true;
 }

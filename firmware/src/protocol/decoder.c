@@ -33,12 +33,14 @@ static decode_result_t finish_block(decoder_t *d, uint8_t *seq, msg_t *msg, deco
     size_t payload_len = data_len - FRAME_HEADER_LEN;
     *reject = (decode_reject_t){
         .seq = body[2], .type = body[1], .opcode = body[1] == MSG_COMMAND && payload_len ? payload[0] : 0};
-    if (body[0] != PROTOCOL_VERSION) {
+    /* Versions 1 and 2 are read (the device then refuses version 1 itself); every version keeps
+     * this frame layer, so a NACK can name the request whatever its version. */
+    if (body[0] < 1 || body[0] > PROTOCOL_VERSION) {
         d->stats.bad_version++;
         reject->reason = NACK_BAD_VERSION;
         return DECODE_REJECTED;
     }
-    msg_status_code_t st = msg_unpack(body[1], payload, payload_len, msg);
+    msg_status_code_t st = msg_unpack(body[0], body[1], payload, payload_len, msg);
     switch (st) {
     case MSG_OK:
         d->stats.frames++;

@@ -1,7 +1,8 @@
-/* Streaming decoder: one byte at a time in, messages out. It resynchronises on the next 0x00
- * after garbage or a corrupted frame, counts what it dropped (the same counters as the Rust
- * decoder, checked against tests/vectors/protocol), and never reads or writes out of bounds.
- * Its state is a fixed ≈ 420-byte struct: no allocation. */
+/* Streaming decoder: one byte at a time in, messages out, in protocol versions 1 and 2. It
+ * resynchronises on the next 0x00 after garbage or a corrupted frame, counts what it dropped
+ * (each block once, under the first check it fails: the same counters as the Rust decoder,
+ * checked against tests/vectors/protocol), and never reads or writes out of bounds. Its state
+ * is a fixed ≈ 300-byte struct: no allocation. */
 #ifndef PROTOCOL_DECODER_H
 #define PROTOCOL_DECODER_H
 
@@ -45,7 +46,8 @@ typedef struct {
 
 void decoder_init(decoder_t *d);
 
-/* Feed one byte. On DECODE_MESSAGE, *seq and *msg are set; on DECODE_REJECTED, *reject. */
+/* Feed one byte. On DECODE_MESSAGE, *seq and *msg are set (msg->version: the frame's); on
+ * DECODE_REJECTED, *reject. */
 decode_result_t decoder_push(decoder_t *d, uint8_t byte, uint8_t *seq, msg_t *msg, decode_reject_t *reject);
 
 uint32_t decode_stats_errors(const decode_stats_t *s);

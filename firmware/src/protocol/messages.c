@@ -12,44 +12,68 @@
 #define LEN_S(kind, name) +sizeof(kind)
 #define LEN_A(kind, name, n) +sizeof(kind) * (n)
 
+/* (static inline: the version-1 layouts are read, never written, without an unused warning) */
 #define DEFINE_CODEC(tag, type_t, FIELDS)                                                                              \
     enum { tag##_LEN = 0 FIELDS(LEN_S, LEN_A) };                                                                       \
-    static uint8_t *put_##tag(uint8_t *p, const type_t *v) { FIELDS(PUT_S, PUT_A) return p; }                          \
-    static const uint8_t *get_##tag(const uint8_t *p, type_t *v) { FIELDS(GET_S, GET_A) return p; }
+    static inline uint8_t *put_##tag(uint8_t *p, const type_t *v) { FIELDS(PUT_S, PUT_A) return p; }                   \
+    static inline const uint8_t *get_##tag(const uint8_t *p, type_t *v) { FIELDS(GET_S, GET_A) return p; }
 
+DEFINE_CODEC(reply, msg_ack_t, REPLY_FIELDS)
 DEFINE_CODEC(sample, msg_sample_t, SAMPLE_FIELDS)
 DEFINE_CODEC(status, msg_status_t, STATUS_FIELDS)
+DEFINE_CODEC(status_v1, msg_status_t, STATUS_V1_FIELDS)
 DEFINE_CODEC(device_info, msg_device_info_t, DEVICE_INFO_FIELDS)
+DEFINE_CODEC(device_info_v1, msg_device_info_t, DEVICE_INFO_V1_FIELDS)
 DEFINE_CODEC(log_start, msg_log_start_t, LOG_START_FIELDS)
 DEFINE_CODEC(ack, msg_ack_t, ACK_FIELDS)
 DEFINE_CODEC(nack, msg_nack_t, NACK_FIELDS)
 DEFINE_CODEC(calibration, calibration_t, CALIBRATION_FIELDS)
 DEFINE_CODEC(cal_ack, msg_cal_ack_t, CAL_ACK_FIELDS)
+DEFINE_CODEC(cal_ack_v1, msg_cal_ack_t, CAL_ACK_V1_FIELDS)
 DEFINE_CODEC(sim_motion, sim_motion_t, SIM_MOTION_FIELDS)
 DEFINE_CODEC(sim_pose, sim_pose_t, SIM_POSE_FIELDS)
 DEFINE_CODEC(sim_error_model, sim_error_model_t, SIM_ERROR_MODEL_FIELDS)
 
+_Static_assert(reply_LEN == 3, "reply fields");
 _Static_assert(sample_LEN == 47, "SAMPLE layout");
-_Static_assert(status_LEN == 26, "STATUS layout");
-_Static_assert(device_info_LEN == 35, "DEVICE_INFO layout");
+_Static_assert(status_v1_LEN == 26 && status_LEN == 29, "STATUS layout");
+_Static_assert(device_info_v1_LEN == 35 && device_info_LEN == 39, "DEVICE_INFO layout");
 _Static_assert(calibration_LEN == CALIBRATION_LEN, "CALIBRATION layout");
+_Static_assert(cal_ack_LEN == 11, "CAL_ACK layout");
 _Static_assert(sim_error_model_LEN == 108, "sim_set_error_model layout");
 
-int msg_payload_len(uint8_t type) {
+/* The CALIBRATION message: reply fields, then the block (version 1: the block only). */
+static uint8_t *put_calibration_msg(uint8_t *p, const msg_calibration_t *v) {
+    const msg_ack_t r = {v->req_seq, v->req_type, v->opcode};
+    return put_calibration(put_reply(p, &r), &v->block);
+}
+static const uint8_t *get_calibration_msg(const uint8_t *p, uint8_t version, msg_calibration_t *v) {
+    if (version >= 2) {
+        msg_ack_t r;
+        p = get_reply(p, &r);
+        v->req_seq = r.req_seq, v->req_type = r.req_type, v->opcode = r.opcode;
+    }
+    return get_calibration(p, &v->block);
+}
+
+int msg_payload_len(uint8_t version, uint8_t type) {
+    const bool v2 = version >= 2;
     switch (type) {
     case MSG_SAMPLE: return sample_LEN;
-    case MSG_STATUS: return status_LEN;
-    case MSG_DEVICE_INFO: return device_info_LEN;
+    case MSG_STATUS: return v2 ? status_LEN : status_v1_LEN;
+    case MSG_DEVICE_INFO: return v2 ? device_info_LEN : device_info_v1_LEN;
     case MSG_LOG_START: return log_start_LEN;
     case MSG_ACK: return ack_LEN;
     case MSG_NACK: return nack_LEN;
     case MSG_CAL_GET: return 0;
-    case MSG_CAL_SET:
-    case MSG_CALIBRATION: return calibration_LEN;
-    case MSG_CAL_ACK: return cal_ack_LEN;
+    case MSG_CAL_SET: return calibration_LEN;
+    case MSG_CALIBRATION: return (v2 ? reply_LEN : 0) + calibration_LEN;
+    case MSG_CAL_ACK: return v2 ? cal_ack_LEN : cal_ack_v1_LEN;
     default: return -1;
     }
 }
+
+bool msg_to_device(uint8_t type) { return type == MSG_COMMAND || type == MSG_CAL_GET || type == MSG_CAL_SET; }
 
 int msg_command_args_len(uint8_t opcode) {
     switch (opcode) {
@@ -80,8 +104,8 @@ size_t msg_pack(const msg_t *m, uint8_t *payload) {
     case MSG_ACK: p = put_ack(p, &m->u.ack); break;
     case MSG_NACK: p = put_nack(p, &m->u.nack); break;
     case MSG_CAL_GET: break;
-    case MSG_CAL_SET:
-    case MSG_CALIBRATION: p = put_calibration(p, &m->u.calibration); break;
+    case MSG_CAL_SET: p = put_calibration(p, &m->u.cal_set); break;
+    case MSG_CALIBRATION: p = put_calibration_msg(p, &m->u.calibration); break;
     case MSG_CAL_ACK: p = put_cal_ack(p, &m->u.cal_ack); break;
     case MSG_COMMAND: {
         const msg_command_t *c = &m->u.command;
@@ -101,23 +125,41 @@ size_t msg_pack(const msg_t *m, uint8_t *payload) {
     return (size_t)(p - payload);
 }
 
-msg_status_code_t msg_unpack(uint8_t type, const uint8_t *payload, size_t len, msg_t *m) {
-    int want = msg_payload_len(type);
+msg_status_code_t msg_unpack(uint8_t version, uint8_t type, const uint8_t *payload, size_t len, msg_t *m) {
+    int want = msg_payload_len(version, type);
     if (want < 0 && type != MSG_COMMAND) return MSG_ERR_UNKNOWN_TYPE;
-    if (want >= 0 && (size_t)want != len) return MSG_ERR_BAD_LENGTH;
+    /* A device→host payload may be longer (a later revision's fields, ignored); a request not. */
+    if (want >= 0 && (len < (size_t)want || (msg_to_device(type) && len != (size_t)want))) return MSG_ERR_BAD_LENGTH;
     m->type = type;
+    m->version = version;
     const uint8_t *p = payload;
+    const bool v2 = version >= 2;
     switch (type) {
     case MSG_SAMPLE: get_sample(p, &m->u.sample); break;
-    case MSG_STATUS: get_status(p, &m->u.status); break;
-    case MSG_DEVICE_INFO: get_device_info(p, &m->u.device_info); break;
+    case MSG_STATUS:
+        m->u.status = (msg_status_t){0};
+        if (v2) get_status(p, &m->u.status);
+        else get_status_v1(p, &m->u.status);
+        break;
+    case MSG_DEVICE_INFO:
+        m->u.device_info = (msg_device_info_t){0};
+        if (v2) get_device_info(p, &m->u.device_info);
+        else get_device_info_v1(p, &m->u.device_info);
+        break;
     case MSG_LOG_START: get_log_start(p, &m->u.log_start); break;
     case MSG_ACK: get_ack(p, &m->u.ack); break;
     case MSG_NACK: get_nack(p, &m->u.nack); break;
     case MSG_CAL_GET: break;
-    case MSG_CAL_SET:
-    case MSG_CALIBRATION: get_calibration(p, &m->u.calibration); break;
-    case MSG_CAL_ACK: get_cal_ack(p, &m->u.cal_ack); break;
+    case MSG_CAL_SET: get_calibration(p, &m->u.cal_set); break;
+    case MSG_CALIBRATION:
+        m->u.calibration = (msg_calibration_t){0};
+        get_calibration_msg(p, version, &m->u.calibration);
+        break;
+    case MSG_CAL_ACK:
+        m->u.cal_ack = (msg_cal_ack_t){0};
+        if (v2) get_cal_ack(p, &m->u.cal_ack);
+        else get_cal_ack_v1(p, &m->u.cal_ack);
+        break;
     case MSG_COMMAND: {
         if (len < 1) return MSG_ERR_BAD_LENGTH;
         msg_command_t *c = &m->u.command;
@@ -153,4 +195,16 @@ void calibration_identity(calibration_t *c) {
     c->acc_x[0] = c->acc_x[4] = c->acc_x[8] = 1.0f;
     c->mag_mr[0] = c->mag_mr[4] = c->mag_mr[8] = 1.0f;
     c->crc = calibration_crc(c);
+}
+
+bool calibration_converts(const calibration_t *c) {
+    calibration_t id;
+    calibration_identity(&id);
+    for (int i = 0; i < 12; i++)
+        if (c->acc_x[i] != id.acc_x[i]) return true;
+    for (int i = 0; i < 9; i++)
+        if (c->mag_mr[i] != id.mag_mr[i]) return true;
+    for (int i = 0; i < 3; i++)
+        if (c->mag_mr0[i] != id.mag_mr0[i]) return true;
+    return false;
 }

@@ -1,8 +1,10 @@
-/* The messages of the link protocol (docs/protocol.md) and their fixed payload layouts.
+/* The messages of the link protocol (docs/protocol.md) and their payload layouts, in version 2
+ * (what the device speaks) and version 1 (read only: a device NACKs version-1 requests).
  *
  * Each layout is written once, as an X-macro field list in wire order: the structs, the packer,
  * the unpacker and the test's JSON conversion are all generated from it, so they cannot
- * disagree. S(kind, name) is a scalar field, A(kind, name, n) an array. */
+ * disagree. S(kind, name) is a scalar field, A(kind, name, n) an array. Every answer begins
+ * with the reply fields (REPLY_FIELDS: which request it answers; all 0 when it answers none). */
 #ifndef PROTOCOL_MESSAGES_H
 #define PROTOCOL_MESSAGES_H
 
@@ -10,7 +12,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define PROTOCOL_VERSION 1u
+#define PROTOCOL_VERSION 2u
+/* Additions within version 2 this firmware has (DEVICE_INFO protocol_revision). */
+#define PROTOCOL_REVISION 0u
 
 enum msg_type {
     MSG_SAMPLE = 0x01,
@@ -57,7 +61,7 @@ enum nack_reason {
 };
 
 enum sample_flag {
-    SAMPLE_CALIBRATED = 1u << 0,
+    SAMPLE_CALIBRATED = 1u << 0, /* the set in force converts the accelerometer or magnetometer */
     SAMPLE_GYR_OFFSET_STORED = 1u << 1,
     SAMPLE_SENSOR_FAULT = 1u << 2,
     SAMPLE_CLIPPED = 1u << 3,
@@ -69,7 +73,7 @@ enum status_flag {
     STATUS_STREAMING = 1u << 0,
     STATUS_LOGGING = 1u << 1,
     STATUS_GYR_OFFSET_STORED = 1u << 2,
-    STATUS_CAL_DEFAULT = 1u << 3,
+    STATUS_CAL_DEFAULT = 1u << 3, /* the set in force converts neither (both parts identity) */
     STATUS_SIMULATED = 1u << 4,
     STATUS_SENSOR_FAULT = 1u << 5,
     /* From the board (hardware image): why it last reset and what it runs on. */
@@ -77,6 +81,7 @@ enum status_flag {
     STATUS_BROWNOUT_RESET = 1u << 7, /* this run began with a brown-out reset (the supply fell below 2.7 V) */
     STATUS_LOW_SUPPLY = 1u << 8,     /* VDD is under the PVD threshold (2.9 V): no flash writes, SD log closed */
     STATUS_CLOCK_FAULT = 1u << 9,    /* the crystal failed: running on the internal oscillator (±1 %) */
+    STATUS_CAL_UNSAVED = 1u << 10,   /* the set in force came from a CAL_SET not saved since */
 };
 
 enum sd_state { SD_ABSENT = 0, SD_IDLE = 1, SD_LOGGING = 2, SD_ERROR = 3, SD_FULL = 4 };
@@ -97,23 +102,30 @@ enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2, SIM_TUMBLE = 3 
 
 /* The field tables are laid out by hand (clang-format breaks X-macro lists arbitrarily). */
 // clang-format off
+/* The request an answer names: its frame's seq and type, and a COMMAND's opcode (else 0). */
+#define REPLY_FIELDS(S, A) S(u8, req_seq) S(u8, req_type) S(u8, opcode)
 #define SAMPLE_FIELDS(S, A) \
     S(u64, t_us) S(u8, node_id) S(u16, flags) A(i16, acc, 3) A(i16, gyr, 3) A(i16, mag, 3) S(i16, temp_cdeg) A(f32, quat_wxyz, 4)
-#define STATUS_FIELDS(S, A)                                                                                     \
+/* The version-1 fields of STATUS and DEVICE_INFO; version 2 puts REPLY_FIELDS before them and
+ * appends protocol_revision to DEVICE_INFO. */
+#define STATUS_V1_FIELDS(S, A)                                                                                  \
     S(u64, t_us) S(u16, battery_mv) S(u8, power) S(u8, sd_state) S(u32, samples_dropped) S(u32, rx_errors) \
     S(u8, rate_hz) S(u8, node_id) S(u16, flags) S(u16, log_file)
-#define DEVICE_INFO_FIELDS(S, A)                                                                                \
+#define STATUS_FIELDS(S, A) REPLY_FIELDS(S, A) STATUS_V1_FIELDS(S, A)
+#define DEVICE_INFO_V1_FIELDS(S, A)                                                                             \
     A(u8, fw_version, 3) S(u8, protocol_version) A(u8, serial, 12) S(u8, node_id) S(u8, hw_flags) S(u8, acc_range_g) \
     S(u8, mag_range_gauss) S(u16, gyr_range_dps) S(f32, acc_mg_per_lsb) S(f32, gyr_mdps_per_lsb)               \
     S(f32, mag_mgauss_per_lsb) S(u8, max_rate_hz)
+#define DEVICE_INFO_FIELDS(S, A) REPLY_FIELDS(S, A) DEVICE_INFO_V1_FIELDS(S, A) S(u8, protocol_revision)
 #define LOG_START_FIELDS(S, A) S(u8, log_format) S(u16, file_no) S(u64, t_us) S(u8, rate_hz)
-#define ACK_FIELDS(S, A) S(u8, req_seq) S(u8, req_type) S(u8, opcode)
-#define NACK_FIELDS(S, A) S(u8, req_seq) S(u8, req_type) S(u8, opcode) S(u8, reason)
+#define ACK_FIELDS(S, A) REPLY_FIELDS(S, A)
+#define NACK_FIELDS(S, A) REPLY_FIELDS(S, A) S(u8, reason)
 /* Calibration coefficients (model in docs/protocol.md): the CRC covers every field before it. */
 #define CALIBRATION_FIELDS(S, A)                                                                                \
     S(u16, format) S(u32, cal_seq) S(u16, flags) A(f32, acc_x, 12) A(f32, acc_sigma_g, 3) A(f32, gyr_offset, 3) \
     A(f32, gyr_sigma, 3) A(f32, mag_mr, 9) A(f32, mag_mr0, 3) S(u32, crc)
-#define CAL_ACK_FIELDS(S, A) S(u32, cal_seq) S(u32, crc)
+#define CAL_ACK_V1_FIELDS(S, A) S(u32, cal_seq) S(u32, crc)
+#define CAL_ACK_FIELDS(S, A) REPLY_FIELDS(S, A) CAL_ACK_V1_FIELDS(S, A)
 #define SIM_MOTION_FIELDS(S, A) S(u8, profile) S(f32, rate_dps)
 #define SIM_POSE_FIELDS(S, A) A(f32, quat_wxyz, 4)
 /* raw = matrix · ideal counts + offset (counts); matrices row-major. */
@@ -136,6 +148,8 @@ typedef struct { LOG_START_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_log_start_t;
 typedef struct { ACK_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_ack_t;
 typedef struct { NACK_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_nack_t;
 typedef struct { CALIBRATION_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } calibration_t;
+/* CALIBRATION: the reply fields, then the block. */
+typedef struct { REPLY_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) calibration_t block; } msg_calibration_t;
 typedef struct { CAL_ACK_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_cal_ack_t;
 typedef struct { SIM_MOTION_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_motion_t;
 typedef struct { SIM_POSE_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_pose_t;
@@ -154,7 +168,8 @@ typedef struct {
 } msg_command_t;
 
 typedef struct {
-    uint8_t type; /* enum msg_type */
+    uint8_t type;    /* enum msg_type */
+    uint8_t version; /* of the frame it was decoded from (1 or 2); the encoder always writes 2 */
     union {
         msg_sample_t sample;
         msg_status_t status;
@@ -163,13 +178,14 @@ typedef struct {
         msg_command_t command;
         msg_ack_t ack;
         msg_nack_t nack;
-        calibration_t calibration; /* MSG_CAL_SET and MSG_CALIBRATION */
+        calibration_t cal_set; /* MSG_CAL_SET */
+        msg_calibration_t calibration;
         msg_cal_ack_t cal_ack;
     } u;
 } msg_t;
 
 #define CALIBRATION_LEN 144u
-#define MSG_MAX_PAYLOAD_LEN 200u
+#define MSG_MAX_PAYLOAD_LEN 240u /* version 1: 200 */
 
 typedef enum {
     MSG_OK = 0,
@@ -178,19 +194,27 @@ typedef enum {
     MSG_ERR_BAD_LENGTH = NACK_BAD_LENGTH,
 } msg_status_code_t;
 
-/* Payload length of a fixed-size type, -1 for COMMAND (variable) and unknown types. */
-int msg_payload_len(uint8_t type);
+/* Layout length of a type in a protocol version (1 or 2): exact for a host→device type, the
+ * least for a device→host one (a longer payload carries fields of a later revision, ignored);
+ * -1 for COMMAND (1 + its arguments) and unknown types. */
+int msg_payload_len(uint8_t version, uint8_t type);
+/* COMMAND, CAL_GET, CAL_SET: the types a device receives. */
+bool msg_to_device(uint8_t type);
 /* Argument length of a command opcode, -1 when unknown. */
 int msg_command_args_len(uint8_t opcode);
 
-/* Write the payload of m (at most MSG_MAX_PAYLOAD_LEN bytes); returns its length. */
+/* Write the version-2 payload of m (at most MSG_MAX_PAYLOAD_LEN bytes); returns its length. */
 size_t msg_pack(const msg_t *m, uint8_t *payload);
-/* Parse a payload of the given type. The calibration CRC is not checked here. */
-msg_status_code_t msg_unpack(uint8_t type, const uint8_t *payload, size_t len, msg_t *m);
+/* Parse a payload of the given type and protocol version (1 or 2; m->version is set). The
+ * calibration CRC is not checked here. */
+msg_status_code_t msg_unpack(uint8_t version, uint8_t type, const uint8_t *payload, size_t len, msg_t *m);
 
 /* CRC-32 the calibration should carry (over all fields before crc). */
 uint32_t calibration_crc(const calibration_t *c);
 bool calibration_crc_ok(const calibration_t *c);
 void calibration_identity(calibration_t *c);
+/* The set converts the accelerometer or the magnetometer: acc_x, or mag_mr / mag_mr0, is not
+ * exactly the identity set's (docs/protocol.md, "Calibration"). */
+bool calibration_converts(const calibration_t *c);
 
 #endif

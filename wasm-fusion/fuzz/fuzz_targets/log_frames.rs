@@ -9,8 +9,20 @@ use libfuzzer_sys::fuzz_target;
 use wasm_fusion::log::recording::{open, RecordingReader};
 use wasm_fusion::protocol::encoder::encode_raw_into;
 
-/// (type, payload length) of the frames a log holds: SAMPLE, STATUS, DEVICE_INFO, LOG_START, CALIBRATION.
-const FRAMES: [(u8, usize); 5] = [(0x01, 47), (0x02, 26), (0x03, 35), (0x04, 12), (0x22, 144)];
+/// (version, type, payload length) of the frames a log holds: SAMPLE, STATUS, DEVICE_INFO,
+/// LOG_START, CALIBRATION, in version 2 and in version 1 (old cards).
+const FRAMES: [(u8, u8, usize); 10] = [
+    (2, 0x01, 47),
+    (2, 0x02, 29),
+    (2, 0x03, 39),
+    (2, 0x04, 12),
+    (2, 0x22, 147),
+    (1, 0x01, 47),
+    (1, 0x02, 26),
+    (1, 0x03, 35),
+    (1, 0x04, 12),
+    (1, 0x22, 144),
+];
 
 fuzz_target!(|data: &[u8]| {
     let Some((&k, mut script)) = data.split_first() else { return };
@@ -21,7 +33,7 @@ fuzz_target!(|data: &[u8]| {
     while script.len() >= 2 && file.len() < 1 << 16 {
         let (sel, seq) = (script[0], script[1]);
         script = &script[2..];
-        let (ty, len) = FRAMES[usize::from(sel & 0x7f) % FRAMES.len()];
+        let (version, ty, len) = FRAMES[usize::from(sel & 0x7f) % FRAMES.len()];
         let payload: Vec<u8> = if sel & 0x80 != 0 && last_payload.len() == len {
             last_payload.clone()
         } else {
@@ -31,7 +43,7 @@ fuzz_target!(|data: &[u8]| {
             p.resize(len, 0);
             p
         };
-        encode_raw_into(1, ty, seq, &payload, &mut file);
+        encode_raw_into(version, ty, seq, &payload, &mut file);
         last_payload = payload;
     }
     let mut reader = RecordingReader::new();

@@ -1,9 +1,11 @@
 //! The link's frame decoder (`protocol::Decoder`, used by the live worker and the log reader) on
 //! arbitrary bytes in arbitrary chunks: never panics, chunking does not change what decodes, and
-//! every decoded message encodes to a frame that decodes to the same encoding again.
+//! every decoded message encodes (in its frame's version) to a frame that decodes to the same
+//! encoding again.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use wasm_fusion::protocol::{encode, Decoder};
+use wasm_fusion::protocol::encoder::encode_version;
+use wasm_fusion::protocol::Decoder;
 
 fuzz_target!(|data: &[u8]| {
     let Some((&k, bytes)) = data.split_first() else { return };
@@ -16,15 +18,15 @@ fuzz_target!(|data: &[u8]| {
     assert_eq!(d.stats, whole_stats);
     assert_eq!(chunked.len(), whole.len());
     for (a, b) in chunked.iter().zip(&whole) {
-        assert_eq!(encode(&a.message, a.seq), encode(&b.message, b.seq));
+        assert_eq!(a, b);
     }
     for m in &whole {
-        let frame = encode(&m.message, m.seq);
+        let frame = encode_version(&m.message, m.version, m.seq);
         assert_eq!(frame.last(), Some(&0), "a frame ends with its delimiter");
         assert!(!frame[..frame.len() - 1].contains(&0), "COBS leaves no 0x00 inside a frame");
         let (again, stats) = Decoder::decode_all(&frame);
         assert_eq!(stats.errors(), 0, "{:?}", m.message);
         assert_eq!(again.len(), 1);
-        assert_eq!(encode(&again[0].message, again[0].seq), frame);
+        assert_eq!(encode_version(&again[0].message, again[0].version, again[0].seq), frame);
     }
 });

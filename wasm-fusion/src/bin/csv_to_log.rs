@@ -15,7 +15,10 @@ use wasm_fusion::filters::{MargSample, OrientationFilter};
 use wasm_fusion::log::broad_csv;
 use wasm_fusion::log::physical_units::STANDARD_GRAVITY_M_S2;
 use wasm_fusion::protocol::encode;
-use wasm_fusion::protocol::messages::{sample_flags, Calibration, DeviceInfo, LogStart, Message, Sample, Status};
+use wasm_fusion::protocol::frame::{PROTOCOL_REVISION, PROTOCOL_VERSION};
+use wasm_fusion::protocol::messages::{
+    sample_flags, Calibration, DeviceInfo, LogStart, Message, Reply, Sample, Status,
+};
 
 const ACC_MG_PER_LSB: f32 = 0.244; // ±8 g
 const GYR_MDPS_PER_LSB: f32 = 70.0; // ±2000 °/s
@@ -51,8 +54,9 @@ fn main() {
     }
     let rec = broad_csv::parse(&text).unwrap_or_else(|e| panic!("{input}: {e}"));
     let info = DeviceInfo {
-        fw_version: [0, 1, 0],
-        protocol_version: 1,
+        reply: Reply::NONE,
+        fw_version: [0, 2, 0],
+        protocol_version: PROTOCOL_VERSION,
         serial: *b"CSV-IMPORT01",
         node_id,
         hw_flags: 0,
@@ -63,6 +67,7 @@ fn main() {
         gyr_mdps_per_lsb: GYR_MDPS_PER_LSB,
         mag_mgauss_per_lsb: MAG_MGAUSS_PER_LSB,
         max_rate_hz: 100,
+        protocol_revision: PROTOCOL_REVISION,
     };
     let kept: Vec<usize> = (0..rec.len()).step_by(every).collect();
     let span_s = rec.t_s[kept[kept.len() - 1]] - rec.t_s[0];
@@ -76,7 +81,7 @@ fn main() {
     };
     put(Message::LogStart(LogStart { log_format: 1, file_no: 1, t_us: t0_us, rate_hz }), 0, &mut out);
     put(Message::DeviceInfo(info), 0, &mut out);
-    put(Message::Calibration(Calibration::identity()), 0, &mut out);
+    put(Message::Calibration { reply: Reply::NONE, block: Calibration::identity() }, 0, &mut out);
     let (acc_ms2_per_lsb, gyr_rad_s_per_lsb, mag_ut_per_lsb) = (
         f64::from(ACC_MG_PER_LSB) * 1e-3 * STANDARD_GRAVITY_M_S2,
         f64::from(GYR_MDPS_PER_LSB) * 1e-3 * std::f64::consts::PI / 180.0,
@@ -127,6 +132,7 @@ fn main() {
                 let node_id = node_id.wrapping_add(k as u8);
                 put(
                     Message::Status(Status {
+                        reply: Reply::NONE,
                         t_us,
                         battery_mv,
                         charging: false,

@@ -34,6 +34,7 @@ mod link {
     use wasm_fusion::protocol::messages::{
         msg_type, nack_reason, sim_motion, Calibration, Command, Message, SimErrorModel, CAL_FORMAT,
     };
+    use wasm_fusion::protocol::frame::PROTOCOL_VERSION;
     use wasm_fusion::protocol::{encode, Decoded, Decoder};
 
     struct Link {
@@ -82,7 +83,7 @@ mod link {
             let mut out = Vec::new();
             while out.len() < n {
                 match self.wait_for(Duration::from_secs(20), |d| matches!(d.message, Message::Sample(_))) {
-                    Some(Decoded { seq, message: Message::Sample(s) }) => out.push((seq, s)),
+                    Some(Decoded { seq, message: Message::Sample(s), .. }) => out.push((seq, s)),
                     _ => panic!("no samples (got {} of {n})", out.len()),
                 }
             }
@@ -91,7 +92,7 @@ mod link {
         fn reply_to(&mut self, seq: u8) -> Message {
             self.wait_for(Duration::from_secs(10), |d| match d.message {
                 Message::Ack(a) => a.req_seq == seq,
-                Message::Nack(n) => n.req_seq == seq,
+                Message::Nack(n) => n.reply.req_seq == seq,
                 _ => false,
             })
             .unwrap_or_else(|| panic!("no ACK/NACK for request seq {seq}"))
@@ -267,7 +268,7 @@ mod link {
         }
         match info {
             Some(Message::DeviceInfo(i)) => {
-                check(i.protocol_version == 1 && i.hw_flags & 1 == 1, "device info: protocol 1, simulated sensor");
+                check(i.protocol_version == 2 && i.hw_flags & 1 == 1, "device info: protocol 2, simulated sensor");
                 check(
                     i.gyr_range_dps == 245 && (i.acc_mg_per_lsb - 0.061).abs() < 1e-6,
                     "device info: ranges and scale factors",
@@ -302,7 +303,7 @@ mod link {
         let s = link.command(Command::SetRate { rate_hz: 5 });
         link.expect_nack(s, nack_reason::BAD_ARGUMENT, "set_rate 5 Hz");
         let mut unknown = Vec::new();
-        wasm_fusion::protocol::encoder::encode_raw_into(1, msg_type::COMMAND, 201, &[0x55], &mut unknown);
+        wasm_fusion::protocol::encoder::encode_raw_into(PROTOCOL_VERSION, msg_type::COMMAND, 201, &[0x55], &mut unknown);
         link.send_raw(&unknown);
         link.expect_nack(201, nack_reason::UNKNOWN_COMMAND, "unknown opcode 0x55");
         let mut oversize = vec![0x41u8; 1000];
@@ -333,10 +334,10 @@ mod link {
         link.expect_nack(s, nack_reason::BAD_CAL_CRC, "CAL_SET with a wrong coefficient CRC");
         link.send(Message::CalGet);
         match link
-            .wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Calibration(_)))
+            .wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Calibration { .. }))
             .map(|d| d.message)
         {
-            Some(Message::Calibration(c)) => {
+            Some(Message::Calibration { block: c, .. }) => {
                 check(
                     c.format == CAL_FORMAT
                         && c.acc_x == cal.acc_x
@@ -359,10 +360,10 @@ mod link {
         link.flush();
         link.send(Message::CalGet);
         match link
-            .wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Calibration(_)))
+            .wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Calibration { .. }))
             .map(|d| d.message)
         {
-            Some(Message::Calibration(c)) => {
+            Some(Message::Calibration { block: c, .. }) => {
                 check(
                     c.acc_x == cal.acc_x && c.mag_mr == cal.mag_mr && c.mag_mr0 == cal.mag_mr0 && c.crc_ok(),
                     "after reboot: the saved calibration is in force",

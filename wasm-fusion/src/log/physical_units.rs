@@ -1,8 +1,10 @@
 //! Raw counts of a log → physical units, with the module's calibration model
 //! (docs/protocol.md, "Calibration"; the same `apply` functions as the calibration fits).
 //!
-//! The identity calibration block means "not calibrated": the nominal scale factors of
-//! DEVICE_INFO are used instead, so an uncalibrated module still gives m/s², rad/s and µT.
+//! A sensor's part of the calibration block that is exactly the identity's means "not calibrated"
+//! (the default set of a module with nothing in flash): the nominal scale factors of DEVICE_INFO
+//! are used instead, so an uncalibrated module still gives m/s², rad/s and µT
+//! (docs/protocol.md, "Calibration").
 
 use crate::calibration::accelerometer::AccelCalibration;
 use crate::calibration::gyroscope::GyroCalibration;
@@ -53,17 +55,17 @@ impl SensorModels {
     /// The models of a module from its scale factors and calibration block. Each sensor's part
     /// of the block is used when it is not the identity; an identity part means "not calibrated"
     /// and the nominal scale factor applies. (The gyroscope offset and σ are always used: the
-    /// module measures them at every start-up, so they are never "uncalibrated".)
+    /// module measures them at every start-up, so they are never "uncalibrated".) A block of
+    /// another format, or with a wrong CRC, is not used at all.
     pub fn new(info: &DeviceInfo, cal: Option<&Calibration>) -> Self {
         let rad_s_per_count = f64::from(info.gyr_mdps_per_lsb) * 1e-3 * std::f64::consts::PI / 180.0;
         let g_per_count = f64::from(info.acc_mg_per_lsb) * 1e-3;
         let ut_per_count = f64::from(info.mag_mgauss_per_lsb) * UT_PER_MGAUSS;
         let diag = |s: f64| [[s, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, s]];
         let f = |v: &[f32]| v.iter().map(|&x| f64::from(x)).collect::<Vec<_>>();
-        let id = Calibration::identity();
-        let cal = cal.filter(|c| c.crc_ok());
+        let cal = cal.filter(|c| c.usable());
         let acc = match cal {
-            Some(c) if c.acc_x != id.acc_x => {
+            Some(c) if c.converts_acc() => {
                 let x = f(&c.acc_x);
                 AccelCalibration {
                     matrix: [[x[0], x[1], x[2]], [x[3], x[4], x[5]], [x[6], x[7], x[8]], [x[9], x[10], x[11]]],
@@ -88,7 +90,7 @@ impl SensorModels {
             }
         };
         let (mag, mag_unit) = match cal {
-            Some(c) if c.mag_mr != id.mag_mr || c.mag_mr0 != id.mag_mr0 => {
+            Some(c) if c.converts_mag() => {
                 let mr = f(&c.mag_mr);
                 let mag = MagCalibration {
                     hard_iron: f(&c.mag_mr0).try_into().unwrap(),
@@ -101,7 +103,7 @@ impl SensorModels {
             }
             _ => (MagCalibration { soft_iron: diag(ut_per_count), ..MagCalibration::identity() }, MagUnit::Microtesla),
         };
-        let calibrated = cal.is_some_and(|c| c.acc_x != id.acc_x || c.mag_mr != id.mag_mr || c.mag_mr0 != id.mag_mr0);
+        let calibrated = cal.is_some_and(|c| c.converts_acc() || c.converts_mag());
         Self { acc, gyr, mag, mag_unit, calibrated }
     }
 
@@ -145,10 +147,7 @@ mod tests {
     use crate::testkit::protocol_examples;
 
     fn info() -> DeviceInfo {
-        protocol_examples::all_messages()
-            .into_iter()
-            .find_map(|m| if let crate::protocol::Message::DeviceInfo(i) = m { Some(i) } else { None })
-            .unwrap()
+        protocol_examples::device_info()
     }
 
     fn node_with(acc: [i16; 3], gyr: [i16; 3], mag: [i16; 3], q: [f32; 4]) -> NodeSamples {
@@ -192,6 +191,19 @@ mod tests {
         assert!((f64::from(p.acc_m_s2[2]) - STANDARD_GRAVITY_M_S2).abs() < 0.01);
         assert_eq!(&p.gyr_rad_s[..3], &[0.0, 0.0, 0.0], "the offset is removed");
         assert_eq!(p.mag_unit, Some(MagUnit::Microtesla));
+    }
+
+    #[test]
+    fn a_block_of_an_unknown_format_is_not_applied() {
+        // A later calibration format (docs/protocol.md, "Extending the protocol"): its bytes are
+        // not format 1's layout, so nothing of it is used, not even the gyroscope offset.
+        let mut cal = protocol_examples::calibration();
+        cal.format = 2;
+        cal.crc = cal.computed_crc();
+        let m = SensorModels::new(&info(), Some(&cal));
+        assert!(!m.calibrated);
+        assert_eq!(m.mag_unit, MagUnit::Microtesla);
+        assert_eq!(m.gyr.offset, [0.0; 3]);
     }
 
     #[test]

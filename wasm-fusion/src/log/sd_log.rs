@@ -309,7 +309,7 @@ impl LogReader {
                 other => {
                     match other {
                         Message::DeviceInfo(i) => log.device_info = log.device_info.or(Some(*i)),
-                        Message::Calibration(c) => log.calibration = log.calibration.or(Some(*c)),
+                        Message::Calibration { block, .. } => log.calibration = log.calibration.or(Some(*block)),
                         Message::LogStart(l) => log.log_start = log.log_start.or(Some(*l)),
                         _ => log.report.ignored_frames += 1,
                     }
@@ -352,6 +352,7 @@ fn skip(report: &mut LogReport, offset: usize, len: usize) {
 mod tests {
     use super::*;
     use crate::protocol::encode;
+    use crate::protocol::messages::Reply;
     use crate::testkit::protocol_examples;
 
     /// A small log: header, then `n` samples of node 2 with one STATUS.
@@ -362,13 +363,9 @@ mod tests {
             bytes.extend(encode(&m, seq));
             seq = seq.wrapping_add(1);
         };
-        let info = protocol_examples::all_messages()
-            .into_iter()
-            .find_map(|m| if let Message::DeviceInfo(i) = m { Some(i) } else { None })
-            .unwrap();
         put(Message::LogStart(LogStart { log_format: 1, file_no: 7, t_us: 1_000_000, rate_hz: 100 }), &mut bytes);
-        put(Message::DeviceInfo(info), &mut bytes);
-        put(Message::Calibration(Calibration::identity()), &mut bytes);
+        put(Message::DeviceInfo(protocol_examples::device_info()), &mut bytes);
+        put(Message::Calibration { reply: Reply::NONE, block: Calibration::identity() }, &mut bytes);
         for i in 0..n {
             let mut s = protocol_examples::sample();
             s.node_id = 2;

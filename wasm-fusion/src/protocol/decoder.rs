@@ -1,19 +1,23 @@
-//! Streaming decoder: bytes in (any chunking), messages out. Garbage, lost bytes and
-//! corrupted frames cost only the frames they touch: the decoder resynchronises on the next
-//! 0x00 delimiter, counts what it dropped, and never panics on any input.
+//! Streaming decoder: bytes in (any chunking), messages out, in protocol versions 1 and 2.
+//! Garbage, lost bytes and corrupted frames cost only the frames they touch: the decoder
+//! resynchronises on the next 0x00 delimiter, counts what it dropped (one counter per block,
+//! the first check it fails, in the order of docs/protocol.md), and never panics on any input.
 
 use super::cobs;
-use super::frame::{parse_body, FrameError, DELIMITER, MAX_ENCODED_LEN, PROTOCOL_VERSION};
+use super::frame::{parse_body, version_known, FrameError, DELIMITER, MAX_ENCODED_LEN};
 use super::messages::{Message, PayloadError};
 
-/// A decoded message with the sequence number of its frame.
+/// A decoded message with the version and sequence number of its frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Decoded {
+    /// Protocol version of the frame (1 or 2): how its payload was laid out.
+    pub version: u8,
     pub seq: u8,
     pub message: Message,
 }
 
-/// What the decoder saw, since it was created.
+/// What the decoder saw, since it was created: messages delivered, and each dropped block
+/// counted once, under the first check it failed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct DecodeStats {
     /// Messages delivered.
@@ -21,10 +25,12 @@ pub struct DecodeStats {
     /// Blocks that were not valid COBS.
     pub cobs_errors: u32,
     pub crc_errors: u32,
-    /// Blocks longer than the longest frame (dropped up to the next delimiter).
+    /// Blocks longer than the longest frame (dropped up to the next delimiter, counted when it
+    /// comes).
     pub oversize: u32,
-    /// Decoded bodies shorter than header + CRC.
+    /// Decoded bodies shorter than header + CRC (7 bytes).
     pub too_short: u32,
+    /// Frames of a version this decoder cannot read (not 1 or 2).
     pub bad_version: u32,
     pub unknown_type: u32,
     pub unknown_command: u32,
@@ -32,6 +38,12 @@ pub struct DecodeStats {
 }
 
 impl DecodeStats {
+    /// Blocks damaged on the way (the device counts these in STATUS `rx_errors`): COBS, too
+    /// short, CRC, oversize.
+    pub fn damaged(&self) -> u32 {
+        self.cobs_errors + self.crc_errors + self.oversize + self.too_short
+    }
+
     /// Frames dropped for any reason.
     pub fn errors(&self) -> u32 {
         self.cobs_errors
@@ -106,14 +118,14 @@ impl Decoder {
                 return None;
             }
         };
-        if f.version != PROTOCOL_VERSION {
+        if !version_known(f.version) {
             self.stats.bad_version += 1;
             return None;
         }
-        match Message::read_payload(f.msg_type, f.payload) {
+        match Message::read_payload(f.version, f.msg_type, f.payload) {
             Ok(message) => {
                 self.stats.frames += 1;
-                Some(Decoded { seq: f.seq, message })
+                Some(Decoded { version: f.version, seq: f.seq, message })
             }
             Err(e) => {
                 match e {
@@ -140,7 +152,7 @@ mod tests {
         let mut expected = Vec::new();
         for (i, m) in all_messages().into_iter().enumerate() {
             encode_into(&m, i as u8, &mut bytes);
-            expected.push(Decoded { seq: i as u8, message: m });
+            expected.push(Decoded { version: 2, seq: i as u8, message: m });
         }
         (bytes, expected)
     }

@@ -3,7 +3,8 @@
 //! [`stats_json`]: the shared test vectors, native tools; f32 fields through [`Json::from_f32`],
 //! so they print as the shortest decimal that reads back as the same f32) and as JavaScript
 //! objects by `wasm_api::protocol` (no text formatting in the .wasm). Field names are those of
-//! docs/protocol.md.
+//! docs/protocol.md ("The JSON form"): `type`, `version` and `seq` on every message, the
+//! [`Reply`] fields on every answer, enum values by name (a value without a name as its number).
 
 use super::decoder::{DecodeStats, Decoded};
 use super::messages::*;
@@ -41,7 +42,7 @@ pub fn type_name(m: &Message) -> &'static str {
         Message::Nack(_) => "nack",
         Message::CalGet => "cal_get",
         Message::CalSet(_) => "cal_set",
-        Message::Calibration(_) => "calibration",
+        Message::Calibration { .. } => "calibration",
         Message::CalAck(_) => "cal_ack",
     }
 }
@@ -78,10 +79,29 @@ fn command_name(c: &Command) -> &'static str {
     }
 }
 
+/// An enum field: its name when it has one, else its number.
+fn named<S: FieldSink>(o: &mut S, key: &str, names: &[&str], v: u8) {
+    match names.get(usize::from(v)) {
+        Some(name) if v > 0 || names[0] != "none" => o.str(key, name),
+        _ => o.num(key, f64::from(v)),
+    }
+}
+
+fn reply<S: FieldSink>(o: &mut S, r: &Reply) {
+    o.num("req_seq", f64::from(r.req_seq));
+    o.num("req_type", f64::from(r.req_type));
+    o.num("opcode", f64::from(r.opcode));
+}
+
 /// Describe one decoded message, field by field, to `o` (which has just begun an object).
 pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
     o.str("type", type_name(&d.message));
+    o.num("version", f64::from(d.version));
     o.num("seq", f64::from(d.seq));
+    let r = d.message.reply();
+    if crate::protocol::messages::has_reply(2, d.message.msg_type()) {
+        reply(o, &r);
+    }
     match &d.message {
         Message::Sample(s) => {
             o.num("t_us", s.t_us as f64);
@@ -98,7 +118,7 @@ pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
             o.num("battery_mv", f64::from(s.battery_mv));
             o.bool("charging", s.charging);
             o.bool("power_good", s.power_good);
-            o.str("sd_state", sd_state::NAMES.get(s.sd_state as usize).copied().unwrap_or("unknown"));
+            named(o, "sd_state", &sd_state::NAMES, s.sd_state);
             o.num("samples_dropped", f64::from(s.samples_dropped));
             o.num("rx_errors", f64::from(s.rx_errors));
             o.num("rate_hz", f64::from(s.rate_hz));
@@ -119,6 +139,7 @@ pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
             o.f32("gyr_mdps_per_lsb", i.gyr_mdps_per_lsb);
             o.f32("mag_mgauss_per_lsb", i.mag_mgauss_per_lsb);
             o.num("max_rate_hz", f64::from(i.max_rate_hz));
+            o.num("protocol_revision", f64::from(i.protocol_revision));
         }
         Message::LogStart(l) => {
             o.num("log_format", f64::from(l.log_format));
@@ -146,19 +167,10 @@ pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
                 _ => {}
             }
         }
-        Message::Ack(a) => {
-            o.num("req_seq", f64::from(a.req_seq));
-            o.num("req_type", f64::from(a.req_type));
-            o.num("opcode", f64::from(a.opcode));
-        }
-        Message::Nack(n) => {
-            o.num("req_seq", f64::from(n.req_seq));
-            o.num("req_type", f64::from(n.req_type));
-            o.num("opcode", f64::from(n.opcode));
-            o.str("reason", nack_reason::NAMES.get(n.reason as usize).copied().unwrap_or("unknown"));
-        }
+        Message::Ack(_) => {}
+        Message::Nack(n) => named(o, "reason", &nack_reason::NAMES, n.reason),
         Message::CalGet => {}
-        Message::CalSet(c) | Message::Calibration(c) => calibration(o, c),
+        Message::CalSet(c) | Message::Calibration { block: c, .. } => calibration(o, c),
         Message::CalAck(a) => {
             o.num("cal_seq", f64::from(a.seq));
             o.num("crc", f64::from(a.crc));

@@ -2,13 +2,23 @@
 
 use super::crc::crc32;
 
-/// Protocol version carried in byte 0 of every frame.
-pub const PROTOCOL_VERSION: u8 = 1;
+/// Protocol version carried in byte 0 of every frame this crate sends.
+pub const PROTOCOL_VERSION: u8 = 2;
+/// The oldest version it reads (SD logs and modules of version 1; docs/protocol.md, "Version 1").
+pub const OLDEST_VERSION: u8 = 1;
+/// Additions to version 2 this crate knows (DEVICE_INFO `protocol_revision`).
+pub const PROTOCOL_REVISION: u8 = 0;
+
+/// Versions whose payloads this crate can read.
+pub fn version_known(version: u8) -> bool {
+    (OLDEST_VERSION..=PROTOCOL_VERSION).contains(&version)
+}
 /// Bytes before the payload: version, type, seq.
 pub const HEADER_LEN: usize = 3;
 pub const CRC_LEN: usize = 4;
-/// Longest payload; a frame body (header + payload + CRC) is at most 207 bytes.
-pub const MAX_PAYLOAD_LEN: usize = 200;
+/// Longest payload (version 1: 200); a frame body (header + payload + CRC) is at most 247 bytes,
+/// a COBS block at most 248.
+pub const MAX_PAYLOAD_LEN: usize = 240;
 pub const MAX_BODY_LEN: usize = HEADER_LEN + MAX_PAYLOAD_LEN + CRC_LEN;
 /// Longest COBS block between delimiters; longer runs are dropped as oversize.
 pub const MAX_ENCODED_LEN: usize = super::cobs::max_encoded_len(MAX_BODY_LEN);

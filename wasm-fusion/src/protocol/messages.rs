@@ -1,5 +1,6 @@
-//! The messages of the link protocol and their fixed little-endian payload layouts
-//! (docs/protocol.md, section "Messages", is the normative description of every field).
+//! The messages of the link protocol and their little-endian payload layouts, in version 2 and
+//! in version 1 (read from old SD logs and modules; docs/protocol.md, "Messages" and "Version 1",
+//! is the normative description of every field).
 
 use super::crc::crc32;
 use super::le::{Reader, Writer};
@@ -67,11 +68,13 @@ pub mod nack_reason {
 
 /// Bits of [`Sample::flags`].
 pub mod sample_flags {
-    /// The calibration applied came from flash or CAL_SET (not the identity default).
+    /// The set in force converts the accelerometer or the magnetometer: its part of either is not
+    /// the identity ([`super::Calibration::converts_acc`], [`super::Calibration::converts_mag`]).
+    /// (Version 1: "a set was loaded", from flash or CAL_SET, whatever it held.)
     pub const CALIBRATED: u16 = 1 << 0;
     /// The module moved during the start-up gyroscope measurement: the stored offset is used.
     pub const GYR_OFFSET_STORED: u16 = 1 << 1;
-    /// The sensor read failed: the raw values repeat the previous sample.
+    /// The sensor read failed, or a sensor had no new conversion: values repeat earlier ones.
     pub const SENSOR_FAULT: u16 = 1 << 2;
     /// A raw value is at the end of its range (clipped).
     pub const CLIPPED: u16 = 1 << 3;
@@ -86,10 +89,22 @@ pub mod status_flags {
     pub const STREAMING: u16 = 1 << 0;
     pub const LOGGING: u16 = 1 << 1;
     pub const GYR_OFFSET_STORED: u16 = 1 << 2;
-    /// No valid calibration in flash: the identity default is in force.
+    /// The set in force converts neither the accelerometer nor the magnetometer (both parts are
+    /// the identity): the complement of [`super::sample_flags::CALIBRATED`]. (Version 1: no set
+    /// was loaded since boot, from flash or CAL_SET.)
     pub const CAL_DEFAULT: u16 = 1 << 3;
     pub const SIMULATED: u16 = 1 << 4;
     pub const SENSOR_FAULT: u16 = 1 << 5;
+    /// This run began with a watchdog reset (hardware image).
+    pub const WATCHDOG_RESET: u16 = 1 << 6;
+    /// This run began with a brown-out reset (hardware image).
+    pub const BROWNOUT_RESET: u16 = 1 << 7;
+    /// VDD under 2.9 V: no flash or SD writes (hardware image).
+    pub const LOW_SUPPLY: u16 = 1 << 8;
+    /// The crystal failed: running on the internal oscillator (hardware image).
+    pub const CLOCK_FAULT: u16 = 1 << 9;
+    /// The set in force came from a CAL_SET that has not been saved (`save_calibration`) since.
+    pub const CAL_UNSAVED: u16 = 1 << 10;
 }
 
 /// SD card states in [`Status::sd_state`].
@@ -100,6 +115,28 @@ pub mod sd_state {
     pub const ERROR: u8 = 3;
     pub const FULL: u8 = 4;
     pub const NAMES: [&str; 5] = ["absent", "idle", "logging", "error", "full"];
+}
+
+/// Which request a message answers: the request frame's `seq` and type, and for a COMMAND its
+/// opcode (0 for other types). Messages nobody asked for (a STATUS once a second, the SD log's
+/// header) carry [`Reply::NONE`]: no message type is 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Reply {
+    pub req_seq: u8,
+    pub req_type: u8,
+    pub opcode: u8,
+}
+
+impl Reply {
+    pub const NONE: Reply = Reply { req_seq: 0, req_type: 0, opcode: 0 };
+    /// The reply to a request frame.
+    pub fn to(req_seq: u8, req_type: u8, opcode: u8) -> Self {
+        Self { req_seq, req_type, opcode }
+    }
+    /// Does it answer a request?
+    pub fn is_answer(&self) -> bool {
+        self.req_type != 0
+    }
 }
 
 /// One sensor sample with the on-board orientation.
@@ -121,6 +158,8 @@ pub struct Sample {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Status {
+    /// The GET_STATUS it answers, or [`Reply::NONE`] (once a second while streaming, in logs).
+    pub reply: Reply,
     pub t_us: u64,
     pub battery_mv: u16,
     /// BQ24072 CHG pin: charging.
@@ -130,7 +169,7 @@ pub struct Status {
     pub sd_state: u8,
     /// Samples not sent or not logged because a buffer was full, since boot.
     pub samples_dropped: u32,
-    /// Received frames dropped (COBS, CRC, oversize), since boot.
+    /// Received blocks dropped without an answer (COBS, too short, CRC, oversize), since boot.
     pub rx_errors: u32,
     pub rate_hz: u8,
     pub node_id: u8,
@@ -141,6 +180,8 @@ pub struct Status {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DeviceInfo {
+    /// The GET_INFO it answers, or [`Reply::NONE`] (the SD log's header).
+    pub reply: Reply,
     pub fw_version: [u8; 3],
     pub protocol_version: u8,
     /// The STM32 96-bit unique id.
@@ -155,6 +196,9 @@ pub struct DeviceInfo {
     pub gyr_mdps_per_lsb: f32,
     pub mag_mgauss_per_lsb: f32,
     pub max_rate_hz: u8,
+    /// Additions within the protocol version the device knows (docs/protocol.md, "Extending the
+    /// protocol"); 0 in version 1 frames, which do not carry it.
+    pub protocol_revision: u8,
 }
 
 /// First frame of an SD log file, followed by DEVICE_INFO and CALIBRATION (the file header).
@@ -200,6 +244,12 @@ pub struct Calibration {
     pub crc: u32,
 }
 
+/// The accelerometer part of the identity set (X = [I; 0]).
+pub const IDENTITY_ACC_X: [f32; 12] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+/// The magnetometer parts of the identity set (MR = I, MR0 = 0).
+pub const IDENTITY_MAG_MR: [f32; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+pub const IDENTITY_MAG_MR0: [f32; 3] = [0.0; 3];
+
 impl Calibration {
     /// The identity calibration with a valid CRC.
     pub fn identity() -> Self {
@@ -207,12 +257,12 @@ impl Calibration {
             format: CAL_FORMAT,
             seq: 0,
             flags: cal_flags::GYR_DEADBAND,
-            acc_x: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+            acc_x: IDENTITY_ACC_X,
             acc_sigma_g: [0.0; 3],
             gyr_offset: [0.0; 3],
             gyr_sigma: [0.0; 3],
-            mag_mr: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
-            mag_mr0: [0.0; 3],
+            mag_mr: IDENTITY_MAG_MR,
+            mag_mr0: IDENTITY_MAG_MR0,
             crc: 0,
         };
         c.crc = c.computed_crc();
@@ -237,6 +287,20 @@ impl Calibration {
     }
     pub fn crc_ok(&self) -> bool {
         self.crc == self.computed_crc()
+    }
+    /// A block a host may apply: the format this crate knows, with its CRC right.
+    pub fn usable(&self) -> bool {
+        self.format == CAL_FORMAT && self.crc_ok()
+    }
+    /// The accelerometer part converts counts to g: `acc_x` is not exactly the identity's.
+    /// (An identity part leaves counts; a host then uses DEVICE_INFO's nominal scale.)
+    pub fn converts_acc(&self) -> bool {
+        self.acc_x != IDENTITY_ACC_X
+    }
+    /// The magnetometer part maps counts onto the unit sphere: `mag_mr` or `mag_mr0` is not
+    /// exactly the identity's.
+    pub fn converts_mag(&self) -> bool {
+        self.mag_mr != IDENTITY_MAG_MR || self.mag_mr0 != IDENTITY_MAG_MR0
     }
 }
 
@@ -349,22 +413,16 @@ pub const RATE_MIN_HZ: u8 = 10;
 pub const RATE_MAX_HZ: u8 = 100;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Ack {
-    pub req_seq: u8,
-    pub req_type: u8,
-    pub opcode: u8,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Nack {
-    pub req_seq: u8,
-    pub req_type: u8,
-    pub opcode: u8,
+    pub reply: Reply,
+    /// [`nack_reason`].
     pub reason: u8,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CalAck {
+    pub reply: Reply,
+    /// `cal_seq` and CRC of the set now in force.
     pub seq: u32,
     pub crc: u32,
 }
@@ -377,11 +435,15 @@ pub enum Message {
     DeviceInfo(DeviceInfo),
     LogStart(LogStart),
     Command(Command),
-    Ack(Ack),
+    Ack(Reply),
     Nack(Nack),
     CalGet,
     CalSet(Calibration),
-    Calibration(Calibration),
+    /// The set in force: the answer to CAL_GET, or (with [`Reply::NONE`]) an SD log's header.
+    Calibration {
+        reply: Reply,
+        block: Calibration,
+    },
     CalAck(CalAck),
 }
 
@@ -403,21 +465,76 @@ impl PayloadError {
     }
 }
 
-/// Payload length of each fixed-size message type.
-pub fn payload_len(msg_type: u8) -> Option<usize> {
+/// Bytes of the [`Reply`] that starts the payload of every answer.
+pub const REPLY_LEN: usize = 3;
+
+/// The types a host sends to a device; every other known type goes from device to host (or into
+/// a log). A device→host payload may be longer than its layout (fields a later revision appended,
+/// ignored); a host→device payload has exactly its layout's length.
+pub fn to_device(msg_type: u8) -> bool {
+    matches!(msg_type, msg_type::COMMAND | msg_type::CAL_GET | msg_type::CAL_SET)
+}
+
+/// Does the payload start with a [`Reply`] in this protocol version? ACK and NACK have always
+/// been one; STATUS, DEVICE_INFO, CALIBRATION and CAL_ACK carry one from version 2 on.
+pub fn has_reply(version: u8, msg_type: u8) -> bool {
     use msg_type::*;
+    match msg_type {
+        ACK | NACK => true,
+        STATUS | DEVICE_INFO | CALIBRATION | CAL_ACK => version >= 2,
+        _ => false,
+    }
+}
+
+/// Layout length of each type in a protocol version (1 or 2): the exact length of a host→device
+/// payload, the least length of a device→host one. `None` for COMMAND (1 + its arguments) and
+/// unknown types.
+pub fn payload_len(version: u8, msg_type: u8) -> Option<usize> {
+    use msg_type::*;
+    let reply = if has_reply(version, msg_type) { REPLY_LEN } else { 0 };
+    let v2 = usize::from(version >= 2);
     Some(match msg_type {
         SAMPLE => 47,
-        STATUS => 26,
-        DEVICE_INFO => 35,
+        STATUS => reply + 26,
+        DEVICE_INFO => reply + 35 + v2, // + protocol_revision
         LOG_START => 12,
-        ACK => 3,
-        NACK => 4,
+        ACK => REPLY_LEN,
+        NACK => REPLY_LEN + 1,
         CAL_GET => 0,
-        CAL_SET | CALIBRATION => CALIBRATION_LEN,
-        CAL_ACK => 8,
-        _ => return None, // COMMAND: 1 + args, unknown types
+        CAL_SET => CALIBRATION_LEN,
+        CALIBRATION => reply + CALIBRATION_LEN,
+        CAL_ACK => reply + 8,
+        _ => return None,
     })
+}
+
+fn write_reply(w: &mut Writer, version: u8, msg_type: u8, r: &Reply) {
+    if has_reply(version, msg_type) {
+        w.u8(r.req_seq).u8(r.req_type).u8(r.opcode);
+    }
+}
+
+fn read_reply(r: &mut Reader, version: u8, msg_type: u8) -> Reply {
+    if has_reply(version, msg_type) {
+        Reply { req_seq: r.u8(), req_type: r.u8(), opcode: r.u8() }
+    } else {
+        Reply::NONE
+    }
+}
+
+fn read_calibration(r: &mut Reader) -> Calibration {
+    Calibration {
+        format: r.u16(),
+        seq: r.u32(),
+        flags: r.u16(),
+        acc_x: r.f32s(),
+        acc_sigma_g: r.f32s(),
+        gyr_offset: r.f32s(),
+        gyr_sigma: r.f32s(),
+        mag_mr: r.f32s(),
+        mag_mr0: r.f32s(),
+        crc: r.u32(),
+    }
 }
 
 impl Message {
@@ -433,13 +550,29 @@ impl Message {
             Message::Nack(_) => NACK,
             Message::CalGet => CAL_GET,
             Message::CalSet(_) => CAL_SET,
-            Message::Calibration(_) => CALIBRATION,
+            Message::Calibration { .. } => CALIBRATION,
             Message::CalAck(_) => CAL_ACK,
         }
     }
 
-    /// The payload bytes (after the frame header).
-    pub fn write_payload(&self, w: &mut Writer) {
+    /// The request this message answers ([`Reply::NONE`] for messages that answer none).
+    pub fn reply(&self) -> Reply {
+        match self {
+            Message::Status(s) => s.reply,
+            Message::DeviceInfo(i) => i.reply,
+            Message::Ack(r) => *r,
+            Message::Nack(n) => n.reply,
+            Message::Calibration { reply, .. } => *reply,
+            Message::CalAck(a) => a.reply,
+            _ => Reply::NONE,
+        }
+    }
+
+    /// The payload bytes (after the frame header) in a protocol version: 2, or 1 (no [`Reply`]
+    /// before STATUS, DEVICE_INFO, CALIBRATION and CAL_ACK, no `protocol_revision`).
+    pub fn write_payload(&self, version: u8, w: &mut Writer) {
+        let t = self.msg_type();
+        write_reply(w, version, t, &self.reply());
         match self {
             Message::Sample(s) => {
                 w.u64(s.t_us)
@@ -477,6 +610,9 @@ impl Message {
                     .f32(d.gyr_mdps_per_lsb)
                     .f32(d.mag_mgauss_per_lsb)
                     .u8(d.max_rate_hz);
+                if version >= 2 {
+                    w.u8(d.protocol_revision);
+                }
             }
             Message::LogStart(l) => {
                 w.u8(l.log_format).u16(l.file_no).u64(l.t_us).u8(l.rate_hz);
@@ -506,14 +642,12 @@ impl Message {
                     _ => {}
                 }
             }
-            Message::Ack(a) => {
-                w.u8(a.req_seq).u8(a.req_type).u8(a.opcode);
-            }
+            Message::Ack(_) => {}
             Message::Nack(n) => {
-                w.u8(n.req_seq).u8(n.req_type).u8(n.opcode).u8(n.reason);
+                w.u8(n.reason);
             }
             Message::CalGet => {}
-            Message::CalSet(c) | Message::Calibration(c) => {
+            Message::CalSet(c) | Message::Calibration { block: c, .. } => {
                 c.write_coefficients(w);
                 w.u32(c.crc);
             }
@@ -523,16 +657,21 @@ impl Message {
         }
     }
 
-    /// Parse a payload of the given type. The calibration CRC is *not* checked here (a wrong
-    /// one is a valid message that the receiver NACKs or flags).
-    pub fn read_payload(msg_type: u8, payload: &[u8]) -> Result<Message, PayloadError> {
+    /// Parse a payload of the given type in a protocol version (1 or 2). A device→host payload
+    /// longer than its layout is read and the rest ignored (fields of a later revision); a
+    /// host→device payload must have its exact length. The calibration CRC is *not* checked
+    /// here (a wrong one is a valid message that the receiver NACKs or flags).
+    pub fn read_payload(version: u8, msg_type: u8, payload: &[u8]) -> Result<Message, PayloadError> {
         use msg_type::*;
-        match payload_len(msg_type) {
-            Some(n) if n != payload.len() => return Err(PayloadError::BadLength),
+        match payload_len(version, msg_type) {
+            Some(n) if payload.len() < n || (to_device(msg_type) && payload.len() != n) => {
+                return Err(PayloadError::BadLength)
+            }
             None if msg_type != COMMAND => return Err(PayloadError::UnknownType),
             _ => {}
         }
         let mut r = Reader::new(payload);
+        let reply = read_reply(&mut r, version, msg_type);
         let m = match msg_type {
             SAMPLE => Message::Sample(Sample {
                 t_us: r.u64(),
@@ -547,6 +686,7 @@ impl Message {
             STATUS => {
                 let (t_us, battery_mv, power, sd_state) = (r.u64(), r.u16(), r.u8(), r.u8());
                 Message::Status(Status {
+                    reply,
                     t_us,
                     battery_mv,
                     charging: power & 1 != 0,
@@ -561,6 +701,7 @@ impl Message {
                 })
             }
             DEVICE_INFO => Message::DeviceInfo(DeviceInfo {
+                reply,
                 fw_version: r.array(),
                 protocol_version: r.u8(),
                 serial: r.array(),
@@ -573,6 +714,7 @@ impl Message {
                 gyr_mdps_per_lsb: r.f32(),
                 mag_mgauss_per_lsb: r.f32(),
                 max_rate_hz: r.u8(),
+                protocol_revision: if version >= 2 { r.u8() } else { 0 },
             }),
             LOG_START => {
                 Message::LogStart(LogStart { log_format: r.u8(), file_no: r.u16(), t_us: r.u64(), rate_hz: r.u8() })
@@ -610,32 +752,19 @@ impl Message {
                     _ => return Err(PayloadError::UnknownCommand),
                 })
             }
-            ACK => Message::Ack(Ack { req_seq: r.u8(), req_type: r.u8(), opcode: r.u8() }),
-            NACK => Message::Nack(Nack { req_seq: r.u8(), req_type: r.u8(), opcode: r.u8(), reason: r.u8() }),
+            ACK => Message::Ack(reply),
+            NACK => Message::Nack(Nack { reply, reason: r.u8() }),
             CAL_GET => Message::CalGet,
-            CAL_SET | CALIBRATION => {
-                let c = Calibration {
-                    format: r.u16(),
-                    seq: r.u32(),
-                    flags: r.u16(),
-                    acc_x: r.f32s(),
-                    acc_sigma_g: r.f32s(),
-                    gyr_offset: r.f32s(),
-                    gyr_sigma: r.f32s(),
-                    mag_mr: r.f32s(),
-                    mag_mr0: r.f32s(),
-                    crc: r.u32(),
-                };
-                if msg_type == CAL_SET {
-                    Message::CalSet(c)
-                } else {
-                    Message::Calibration(c)
-                }
-            }
-            CAL_ACK => Message::CalAck(CalAck { seq: r.u32(), crc: r.u32() }),
+            CAL_SET => Message::CalSet(read_calibration(&mut r)),
+            CALIBRATION => Message::Calibration { reply, block: read_calibration(&mut r) },
+            CAL_ACK => Message::CalAck(CalAck { reply, seq: r.u32(), crc: r.u32() }),
             _ => return Err(PayloadError::UnknownType),
         };
-        debug_assert!(!r.overrun() && r.remaining() == 0, "layout table and reader disagree for type {msg_type:#04x}");
+        debug_assert!(!r.overrun(), "layout table and reader disagree for type {msg_type:#04x}");
+        debug_assert!(
+            r.remaining() == 0 || !to_device(msg_type),
+            "layout table and reader disagree for type {msg_type:#04x}"
+        );
         Ok(m)
     }
 }
@@ -645,22 +774,49 @@ mod tests {
     use super::*;
 
     #[test]
-    fn layout_lengths_match_the_table() {
-        for m in crate::testkit::protocol_examples::all_messages() {
-            let mut w = Writer::default();
-            m.write_payload(&mut w);
-            if let Some(n) = payload_len(m.msg_type()) {
-                assert_eq!(w.buf.len(), n, "{m:?}");
+    fn layout_lengths_match_the_table_in_both_versions() {
+        for version in [1, 2] {
+            for m in crate::testkit::protocol_examples::all_messages() {
+                let mut w = Writer::default();
+                m.write_payload(version, &mut w);
+                if let Some(n) = payload_len(version, m.msg_type()) {
+                    assert_eq!(w.buf.len(), n, "{m:?}");
+                }
+                let back = Message::read_payload(version, m.msg_type(), &w.buf).unwrap();
+                if version == 2 {
+                    assert_eq!(back, m);
+                } else {
+                    assert_eq!(back.reply().is_answer(), matches!(m, Message::Ack(_) | Message::Nack(_)));
+                }
             }
-            assert_eq!(Message::read_payload(m.msg_type(), &w.buf), Ok(m));
         }
+    }
+
+    #[test]
+    fn a_longer_device_to_host_payload_is_read_a_longer_request_is_not() {
+        let status = crate::testkit::protocol_examples::all_messages()[1];
+        let mut w = Writer::default();
+        status.write_payload(2, &mut w);
+        w.bytes(&[0xAA, 0xBB]);
+        assert_eq!(Message::read_payload(2, msg_type::STATUS, &w.buf), Ok(status));
+        assert_eq!(Message::read_payload(2, msg_type::CAL_GET, &[0]), Err(PayloadError::BadLength));
+        assert_eq!(
+            Message::read_payload(2, msg_type::COMMAND, &[opcode::SET_RATE, 50, 0]),
+            Err(PayloadError::BadLength)
+        );
     }
 
     #[test]
     fn calibration_crc() {
         let mut c = Calibration::identity();
-        assert!(c.crc_ok());
+        assert!(c.crc_ok() && c.usable());
+        assert!(!c.converts_acc() && !c.converts_mag());
         c.acc_x[0] = 1.01;
         assert!(!c.crc_ok());
+        assert!(c.converts_acc() && !c.converts_mag());
+        let mut c = Calibration::identity();
+        c.format = 2;
+        c.crc = c.computed_crc();
+        assert!(c.crc_ok() && !c.usable(), "a format this crate does not know is not applied");
     }
 }

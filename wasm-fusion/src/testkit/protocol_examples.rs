@@ -33,10 +33,30 @@ pub fn calibration() -> Calibration {
     c
 }
 
-pub fn all_messages() -> Vec<Message> {
-    let info = DeviceInfo {
-        fw_version: [0, 1, 0],
-        protocol_version: 1,
+/// The example STATUS as sent once a second while streaming (answering no request).
+pub fn status() -> Status {
+    Status {
+        reply: Reply::NONE,
+        t_us: 60_000_000,
+        battery_mv: 3_912,
+        charging: true,
+        power_good: true,
+        sd_state: sd_state::LOGGING,
+        samples_dropped: 3,
+        rx_errors: 1,
+        rate_hz: 100,
+        node_id: 2,
+        flags: status_flags::STREAMING | status_flags::LOGGING,
+        log_file: 12,
+    }
+}
+
+/// The example DEVICE_INFO as in an SD log's header (answering no request).
+pub fn device_info() -> DeviceInfo {
+    DeviceInfo {
+        reply: Reply::NONE,
+        fw_version: [0, 2, 0],
+        protocol_version: 2,
         serial: [0x33, 0x00, 0x41, 0x00, 0x0d, 0x51, 0x34, 0x38, 0x36, 0x39, 0x33, 0x37],
         node_id: 2,
         hw_flags: 1,
@@ -47,23 +67,18 @@ pub fn all_messages() -> Vec<Message> {
         gyr_mdps_per_lsb: 8.75,
         mag_mgauss_per_lsb: 0.08,
         max_rate_hz: 100,
-    };
+        protocol_revision: 0,
+    }
+}
+
+/// One example of every message type and command; the answers name the requests they answer
+/// (`Reply`), as a device sends them.
+pub fn all_messages() -> Vec<Message> {
+    use msg_type::{CAL_GET, CAL_SET, COMMAND};
     vec![
         Message::Sample(sample()),
-        Message::Status(Status {
-            t_us: 60_000_000,
-            battery_mv: 3_912,
-            charging: true,
-            power_good: true,
-            sd_state: sd_state::LOGGING,
-            samples_dropped: 3,
-            rx_errors: 1,
-            rate_hz: 100,
-            node_id: 2,
-            flags: status_flags::STREAMING | status_flags::LOGGING,
-            log_file: 12,
-        }),
-        Message::DeviceInfo(info),
+        Message::Status(Status { reply: Reply::to(5, COMMAND, opcode::GET_STATUS), ..status() }),
+        Message::DeviceInfo(DeviceInfo { reply: Reply::to(4, COMMAND, opcode::GET_INFO), ..device_info() }),
         Message::LogStart(LogStart { log_format: 1, file_no: 12, t_us: 1_000_000, rate_hz: 100 }),
         Message::Command(Command::StartStream),
         Message::Command(Command::StopStream),
@@ -87,16 +102,11 @@ pub fn all_messages() -> Vec<Message> {
             mag_matrix: [1.1, 0.05, -0.02, 0.05, 0.9, 0.03, -0.02, 0.03, 1.05],
             mag_offset: [300.0, -200.0, 150.0],
         })),
-        Message::Ack(Ack { req_seq: 9, req_type: msg_type::COMMAND, opcode: opcode::SET_RATE }),
-        Message::Nack(Nack {
-            req_seq: 10,
-            req_type: msg_type::COMMAND,
-            opcode: opcode::SET_RATE,
-            reason: nack_reason::BAD_ARGUMENT,
-        }),
+        Message::Ack(Reply::to(9, COMMAND, opcode::SET_RATE)),
+        Message::Nack(Nack { reply: Reply::to(10, COMMAND, opcode::SET_RATE), reason: nack_reason::BAD_ARGUMENT }),
         Message::CalGet,
         Message::CalSet(calibration()),
-        Message::Calibration(calibration()),
-        Message::CalAck(CalAck { seq: 7, crc: calibration().crc }),
+        Message::Calibration { reply: Reply::to(19, CAL_GET, 0), block: calibration() },
+        Message::CalAck(CalAck { reply: Reply::to(20, CAL_SET, 0), seq: 7, crc: calibration().crc }),
     ]
 }

@@ -13,6 +13,8 @@ use crate::filters::{MargSample, OrientationFilter};
 use crate::log::physical_units::{onboard_nwu_to_enu, SensorModels, STANDARD_GRAVITY_M_S2};
 use crate::log::sd_log::RESTART_GAP_US;
 use crate::orientation::{change_earth_frame, EarthFrame, EulerZyx};
+use crate::protocol::encoder::encode_version;
+use crate::protocol::frame::PROTOCOL_VERSION;
 use crate::protocol::messages::{Calibration, DeviceInfo, Sample};
 use crate::protocol::{Decoded, Decoder, Message};
 
@@ -44,6 +46,9 @@ pub struct LiveSession {
     rows: Vec<f32>,
     /// Sequence number of the last frame this session encoded.
     seq: u8,
+    /// Protocol version of the device's frames (its answers, its bad-version NACK): requests are
+    /// framed in it. Before anything was heard, this crate's version.
+    device_version: u8,
 }
 
 #[wasm_bindgen]
@@ -63,6 +68,7 @@ impl LiveSession {
             nodes: Vec::new(),
             rows: Vec::new(),
             seq: 0,
+            device_version: PROTOCOL_VERSION,
         })
     }
 
@@ -83,6 +89,10 @@ impl LiveSession {
         let others = Array::new();
         for i in 0..self.decoded.len() {
             let d = self.decoded[i];
+            // A version-1 module answers a version-2 request with NACK bad_version in a version-1
+            // frame: from then on the requests are framed in version 1 (their layouts are the
+            // same), and its answers, which name no request, are matched by type.
+            self.device_version = d.version;
             match &d.message {
                 Message::Sample(s) => self.sample(s),
                 other => {
@@ -91,8 +101,8 @@ impl LiveSession {
                             self.info = Some(*info);
                             self.update_models();
                         }
-                        Message::Calibration(c) => {
-                            self.calibration = Some(*c);
+                        Message::Calibration { block, .. } => {
+                            self.calibration = Some(*block);
                             self.update_models();
                         }
                         _ => {}
@@ -134,32 +144,44 @@ impl LiveSession {
         self.nodes.clear();
     }
 
-    /// Frame a request without arguments for the link, numbering the frames of this session:
-    /// "cal_get", or a command of `encodeSimpleCommand`.
+    /// Frame a request without arguments for the link, numbering the frames of this session and
+    /// in the device's protocol version: "cal_get", or a command of `encodeSimpleCommand`.
     pub fn command(&mut self, name: &str) -> Result<Vec<u8>, JsError> {
-        self.seq = self.seq.wrapping_add(1);
-        match name {
-            "cal_get" => Ok(super::protocol::encode_cal_get(self.seq)),
-            _ => super::protocol::encode_simple_command(self.seq, name),
-        }
+        let message = match name {
+            "cal_get" => Message::CalGet,
+            _ => Message::Command(super::protocol::simple_command(name)?),
+        };
+        Ok(self.frame(&message))
     }
 
     /// Frame a CAL_SET (see `encodeCalSet`) numbered by this session.
     #[wasm_bindgen(js_name = calSet)]
     pub fn cal_set(&mut self, cal_seq: u32, flags: u16, coefficients: &[f32]) -> Result<Vec<u8>, JsError> {
-        self.seq = self.seq.wrapping_add(1);
-        super::protocol::encode_cal_set(self.seq, cal_seq, flags, coefficients)
+        let block = super::protocol::calibration_block(cal_seq, flags, coefficients)?;
+        Ok(self.frame(&Message::CalSet(block)))
     }
 
-    /// Sequence number of the last frame `command` or `calSet` made: the device's ACK, NACK
-    /// or CAL_ACK carries it as `req_seq`.
+    /// Sequence number of the last frame `command` or `calSet` made: the device's answer
+    /// carries it as `req_seq`.
     #[wasm_bindgen(getter, js_name = lastSeq)]
     pub fn last_seq(&self) -> u8 {
         self.seq
     }
+
+    /// Protocol version the requests are framed in: the version of the device's last frame (2
+    /// before any).
+    #[wasm_bindgen(getter, js_name = deviceVersion)]
+    pub fn device_version(&self) -> u8 {
+        self.device_version
+    }
 }
 
 impl LiveSession {
+    fn frame(&mut self, message: &Message) -> Vec<u8> {
+        self.seq = self.seq.wrapping_add(1);
+        encode_version(message, self.device_version, self.seq)
+    }
+
     fn update_models(&mut self) {
         self.models = self.info.as_ref().map(|info| SensorModels::new(info, self.calibration.as_ref()));
     }

@@ -8,6 +8,7 @@ use js_sys::{Array, Object, Reflect};
 use wasm_bindgen::prelude::*;
 
 use crate::protocol::describe::{describe_message, describe_stats, FieldSink};
+use crate::protocol::frame::PROTOCOL_VERSION;
 use crate::protocol::messages::{Calibration, Command, Message, CAL_FORMAT};
 use crate::protocol::{encode, Decoder};
 
@@ -91,7 +92,7 @@ impl Default for ProtocolDecoder {
 pub fn encode_command(seq: u8, opcode: u8, args: &[u8]) -> Result<Vec<u8>, JsError> {
     let mut payload = vec![opcode];
     payload.extend_from_slice(args);
-    match Message::read_payload(crate::protocol::messages::msg_type::COMMAND, &payload) {
+    match Message::read_payload(PROTOCOL_VERSION, crate::protocol::messages::msg_type::COMMAND, &payload) {
         Ok(m @ Message::Command(_)) => Ok(encode(&m, seq)),
         _ => Err(JsError::new(&format!("invalid command: opcode {opcode:#04x} with {} argument bytes", args.len()))),
     }
@@ -109,6 +110,11 @@ pub fn encode_cal_get(seq: u8) -> Vec<u8> {
 /// dead band. The coefficient CRC is computed here.
 #[wasm_bindgen(js_name = encodeCalSet)]
 pub fn encode_cal_set(seq: u8, cal_seq: u32, flags: u16, coefficients: &[f32]) -> Result<Vec<u8>, JsError> {
+    Ok(encode(&Message::CalSet(calibration_block(cal_seq, flags, coefficients)?), seq))
+}
+
+/// A format-1 calibration block from the 33 coefficients in wire order, with its CRC.
+pub(crate) fn calibration_block(cal_seq: u32, flags: u16, coefficients: &[f32]) -> Result<Calibration, JsError> {
     if coefficients.len() != 33 {
         return Err(JsError::new("encodeCalSet needs 33 coefficients"));
     }
@@ -126,14 +132,19 @@ pub fn encode_cal_set(seq: u8, cal_seq: u32, flags: u16, coefficients: &[f32]) -
         crc: 0,
     };
     c.crc = c.computed_crc();
-    Ok(encode(&Message::CalSet(c), seq))
+    Ok(c)
 }
 
 /// Frame a command without arguments by name ("start_stream", "stop_stream", "start_log",
 /// "stop_log", "save_calibration", "reboot", "get_info", "get_status").
 #[wasm_bindgen(js_name = encodeSimpleCommand)]
 pub fn encode_simple_command(seq: u8, name: &str) -> Result<Vec<u8>, JsError> {
-    let c = match name {
+    Ok(encode(&Message::Command(simple_command(name)?), seq))
+}
+
+/// A command without arguments by name.
+pub(crate) fn simple_command(name: &str) -> Result<Command, JsError> {
+    Ok(match name {
         "start_stream" => Command::StartStream,
         "stop_stream" => Command::StopStream,
         "start_log" => Command::StartLog,
@@ -143,8 +154,7 @@ pub fn encode_simple_command(seq: u8, name: &str) -> Result<Vec<u8>, JsError> {
         "get_info" => Command::GetInfo,
         "get_status" => Command::GetStatus,
         _ => return Err(JsError::new(&format!("unknown command '{name}'"))),
-    };
-    Ok(encode(&Message::Command(c), seq))
+    })
 }
 
 /// Frame SET_RATE (10–100 Hz; the device NACKs other values).
