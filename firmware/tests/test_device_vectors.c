@@ -90,7 +90,8 @@ static bool subset(const cJSON *expected, const cJSON *actual, char *why, size_t
         }
         const cJSON *set = cJSON_GetObjectItem(e, "set"), *clear = cJSON_GetObjectItem(e, "clear");
         if (cJSON_IsObject(e) && cJSON_IsNumber(set) && cJSON_IsNumber(clear) && cJSON_IsNumber(a)) {
-            const unsigned v = (unsigned)a->valuedouble, s = (unsigned)set->valuedouble, c = (unsigned)clear->valuedouble;
+            const unsigned v = (unsigned)a->valuedouble, s = (unsigned)set->valuedouble,
+                           c = (unsigned)clear->valuedouble;
             if ((v & s) != s || (v & c) != 0) {
                 snprintf(why, why_len, "%s = %#x: bits %#x must be set, %#x clear", e->string, v, s, c);
                 return false;

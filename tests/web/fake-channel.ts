@@ -8,6 +8,16 @@ import { LiveRow } from '../../web/src/live/live-messages';
 import type { ModuleChannel, ModuleListener, ModuleRequest } from '../../web/src/live/module-channel';
 
 const ROW_LENGTH = 36;
+// Types and opcodes of docs/protocol.md, for the fields that name the request an answer answers.
+const COMMAND = 0x10;
+const CAL_GET = 0x20;
+const CAL_SET = 0x21;
+const OPCODES: Record<string, number> = { start_stream: 1, stop_stream: 2, save_calibration: 7, get_info: 9, get_status: 10 };
+
+/** The fields of a version-2 answer to the request framed with `seq`. */
+function answering(seq: number, reqType: number, opcode: number): Record<string, number> {
+  return { version: 2, req_seq: seq, req_type: reqType, opcode };
+}
 const STANDARD_GRAVITY_M_S2 = 9.80665;
 
 export interface FakeChannelOptions {
@@ -67,26 +77,27 @@ export class FakeChannel implements ModuleChannel {
     if (request.kind === 'cal_set') {
       this.coefficients = request.coefficients.map(Math.fround);
       this.flags = request.flags;
-      this.calSeq = request.calSeq + 1;
+      this.calSeq = request.calSeq; // kept as sent until a save numbers it (docs/protocol.md)
       this.crc = (this.crc * 31 + request.coefficients.length) >>> 0;
       this.calibrated = true;
-      this.emit({ type: 'cal_ack', cal_seq: this.calSeq, crc: this.crc });
+      this.emit({ type: 'cal_ack', ...answering(seq, CAL_SET, 0), cal_seq: this.calSeq, crc: this.crc });
       return;
     }
+    const request_ = answering(seq, request.name === 'cal_get' ? CAL_GET : COMMAND, OPCODES[request.name] ?? 0);
     const refused = this.options.refuse?.[request.name];
     if (refused !== undefined) {
-      this.emit({ type: 'nack', req_seq: seq, reason: refused });
+      this.emit({ type: 'nack', ...request_, reason: refused });
       return;
     }
     if (request.name === 'cal_get') {
       const k = this.options.readBack?.(this.coefficients) ?? this.coefficients;
       const flags = this.options.readBackFlags?.(this.flags) ?? this.flags;
-      const message: Record<string, unknown> = { type: 'calibration', cal_seq: this.calSeq, flags, crc: this.crc };
+      const message: Record<string, unknown> = { type: 'calibration', ...request_, cal_seq: this.calSeq, flags, crc: this.crc };
       for (const [at, length, field] of Object.values(BLOCK_LAYOUT)) message[field] = k.slice(at, at + length);
       this.emit(message);
       return;
     }
-    this.emit({ type: 'ack', req_seq: seq });
+    this.emit({ type: 'ack', ...request_ });
   }
 
   /** A batch of rows: this module at rest (z up) and a module of another node. */

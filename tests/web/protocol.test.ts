@@ -134,3 +134,52 @@ describe('argument builders of the simulated sensor commands (tests/e2e/harness.
     });
   });
 });
+
+describe('matching answers to requests (web/src/live/module-channel.ts, docs/protocol.md "Requests and answers")', async () => {
+  const { answers } = await import('../../web/src/live/module-channel');
+  const decoded = (name: string) => {
+    const dec = new fusion.ProtocolDecoder();
+    const got = dec.push(hex(vectors.find((v) => v.name === name).hex)) as Record<string, unknown>[];
+    dec.free();
+    return got;
+  };
+  it('a version-2 answer answers the request it names, and no other', () => {
+    const [status] = decoded('msg_status.json');
+    expect(answers(status, status.req_seq as number, 'status')).toBe(true);
+    expect(answers(status, (status.req_seq as number) + 1, 'status')).toBe(false);
+    expect(answers(status, status.req_seq as number, 'device_info')).toBe(false);
+    const [nack] = decoded('msg_nack.json');
+    expect(answers(nack, nack.req_seq as number, 'calibration')).toBe(true); // a refusal answers any request it names
+    expect(answers(nack, (nack.req_seq as number) + 1, 'ack')).toBe(false);
+  });
+  it('the STATUS sent once a second answers no get_status', () => {
+    const [status] = decoded('status_unsolicited.json');
+    for (const seq of [0, status.seq as number]) expect(answers(status, seq, 'status')).toBe(false);
+  });
+  it("a version-1 module's answers, which name no request, answer by their type", () => {
+    const v1 = decoded('version_1_messages.json');
+    const of = (type: string) => v1.find((m) => m.type === type)!;
+    expect(answers(of('calibration'), 200, 'calibration')).toBe(true);
+    expect(answers(of('cal_ack'), 200, 'cal_ack')).toBe(true);
+    expect(answers(of('device_info'), 200, 'device_info')).toBe(true);
+    expect(answers(of('ack'), of('ack').req_seq as number, 'ack')).toBe(true);
+    expect(answers(of('ack'), (of('ack').req_seq as number) + 1, 'ack')).toBe(false);
+  });
+});
+
+describe('LiveSession frames its requests in the version the module speaks', () => {
+  it('version 2 until a version-1 frame arrives, then version 1', () => {
+    const session = new fusion.LiveSession('');
+    expect(session.deviceVersion).toBe(2);
+    const first = session.command('get_info');
+    const dec = new fusion.ProtocolDecoder();
+    expect(dec.push(first)[0]).toMatchObject({ version: 2, command: 'get_info', seq: session.lastSeq });
+    // A version-1 module answers a version-2 request with NACK bad_version in a version-1 frame.
+    const v1 = vectors.find((v) => v.name === 'version_1_messages.json');
+    session.push(hex(v1.hex));
+    expect(session.deviceVersion).toBe(1);
+    expect(dec.push(session.command('get_info'))[0]).toMatchObject({ version: 1, command: 'get_info', seq: session.lastSeq });
+    dec.free();
+    session.free();
+  });
+});

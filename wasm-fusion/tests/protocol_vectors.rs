@@ -190,7 +190,11 @@ fn cases() -> BTreeMap<String, Value> {
 
     c.insert(
         "unknown_type".into(),
-        case("a frame of unknown type 0x7f: dropped and counted, the stream goes on", raw(2, 0x7f, 3, &[1, 2, 3]), false),
+        case(
+            "a frame of unknown type 0x7f: dropped and counted, the stream goes on",
+            raw(2, 0x7f, 3, &[1, 2, 3]),
+            false,
+        ),
     );
     c.insert(
         "unknown_command".into(),
@@ -331,7 +335,11 @@ fn cases() -> BTreeMap<String, Value> {
     let odd = Nack { reply: Reply::to(3, msg_type::COMMAND, opcode::START_LOG), reason: 42 };
     c.insert(
         "nack_unknown_reason".into(),
-        case("a NACK with a reason this edition does not name: JSON gives the number", frame(&Message::Nack(odd), 15), true),
+        case(
+            "a NACK with a reason this edition does not name: JSON gives the number",
+            frame(&Message::Nack(odd), 15),
+            true,
+        ),
     );
     let mut p = payload(&Message::Status(status()));
     p[3 + 10] = 0xFF; // power byte: reserved bits 2–7 set
@@ -384,7 +392,8 @@ fn cases() -> BTreeMap<String, Value> {
 /// An expected answer: these fields must have these values (a subset of the message's JSON form;
 /// a `{"set": m, "clear": n}` object for a number means those bits set and those clear).
 fn answer(kind: &str, req_seq: u8, req_type: u8, opcode: u8, more: Value) -> Value {
-    let mut v = json!({"type": kind, "version": PROTOCOL_VERSION, "req_seq": req_seq, "req_type": req_type, "opcode": opcode});
+    let mut v =
+        json!({"type": kind, "version": PROTOCOL_VERSION, "req_seq": req_seq, "req_type": req_type, "opcode": opcode});
     for (k, x) in more.as_object().unwrap() {
         v[k] = x.clone();
     }
@@ -676,7 +685,13 @@ fn device_cases() -> BTreeMap<String, Value> {
             .send(
                 "the refused sets left the set in force alone: CAL_GET gives the default set",
                 frame(&Message::CalGet, 48),
-                vec![answer("calibration", 48, CAL_GET, 0, json!({"cal_seq": 0, "acc_x": Calibration::identity().acc_x}))],
+                vec![answer(
+                    "calibration",
+                    48,
+                    CAL_GET,
+                    0,
+                    json!({"cal_seq": 0, "acc_x": Calibration::identity().acc_x}),
+                )],
             )
             .send(
                 "sim_set_motion with an unknown profile: NACK bad_argument",

@@ -53,9 +53,9 @@ typedef struct {
 
     uint8_t rate_hz, node_id;
     bool streaming;
-    calibration_t cal;  /* the set in force */
-    bool cal_converts;  /* it converts the accelerometer or magnetometer (not both identity) */
-    bool cal_unsaved;   /* it came from a CAL_SET not saved since */
+    calibration_t cal; /* the set in force */
+    bool cal_converts; /* it converts the accelerometer or magnetometer (not both identity) */
+    bool cal_unsaved;  /* it came from a CAL_SET not saved since */
     bool gyr_offset_stored, sensor_fault;
     gyro_startup_t gyro;
     madgwick_t ahrs;

@@ -31,10 +31,10 @@ mod link {
     use std::time::{Duration, Instant};
 
     use wasm_fusion::orientation::{angle_between, orientation_from_wxyz, EulerZyx};
+    use wasm_fusion::protocol::frame::PROTOCOL_VERSION;
     use wasm_fusion::protocol::messages::{
         msg_type, nack_reason, sim_motion, Calibration, Command, Message, SimErrorModel, CAL_FORMAT,
     };
-    use wasm_fusion::protocol::frame::PROTOCOL_VERSION;
     use wasm_fusion::protocol::{encode, Decoded, Decoder};
 
     struct Link {
@@ -303,7 +303,13 @@ mod link {
         let s = link.command(Command::SetRate { rate_hz: 5 });
         link.expect_nack(s, nack_reason::BAD_ARGUMENT, "set_rate 5 Hz");
         let mut unknown = Vec::new();
-        wasm_fusion::protocol::encoder::encode_raw_into(PROTOCOL_VERSION, msg_type::COMMAND, 201, &[0x55], &mut unknown);
+        wasm_fusion::protocol::encoder::encode_raw_into(
+            PROTOCOL_VERSION,
+            msg_type::COMMAND,
+            201,
+            &[0x55],
+            &mut unknown,
+        );
         link.send_raw(&unknown);
         link.expect_nack(201, nack_reason::UNKNOWN_COMMAND, "unknown opcode 0x55");
         let mut oversize = vec![0x41u8; 1000];

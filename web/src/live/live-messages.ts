@@ -33,7 +33,7 @@ export type LiveReply =
    * MESSAGES_PER_S. */
   | { type: 'messages'; link: number; messages: Record<string, unknown>[]; messagesDropped: number }
   /** The frame of a `command` request, to write to the link; `seq` is its sequence number,
-   * which the device's ACK, NACK or CAL_ACK carries as `req_seq`. */
+   * which every answer of the device carries as `req_seq`. */
   | { type: 'frame'; link: number; id: number; bytes: Uint8Array; seq: number }
   /** A request failed (`id` set for a `command`: its frame will not come). */
   | { type: 'error'; link: number; id?: number; message: string };

@@ -26,10 +26,21 @@ export interface ModuleChannel {
   subscribe(listener: ModuleListener): () => void;
 }
 
-/** What answers a request: ACK (or NACK) for commands, CAL_ACK for CAL_SET (it carries no
- * request number: the first after the request counts), CALIBRATION for cal_get, DEVICE_INFO /
- * STATUS for get_info / get_status. */
+/** The message type that answers a request: ACK (or NACK) for commands, CAL_ACK for CAL_SET,
+ * CALIBRATION for cal_get, DEVICE_INFO / STATUS for get_info / get_status. Every answer names its
+ * request by `req_seq` (docs/protocol.md, "Requests and answers"); a version-1 module's
+ * CALIBRATION, CAL_ACK, DEVICE_INFO and STATUS name none (`version` 1), and the first of the
+ * type after the request counts. */
 export type Answer = 'ack' | 'cal_ack' | 'calibration' | 'device_info' | 'status';
+
+/** Does `m` answer the request framed with `seq`? An unsolicited message (`req_type` 0: the
+ * STATUS sent once a second, or anything of a version-1 module) answers nothing, except that a
+ * version-1 module's CALIBRATION, CAL_ACK, DEVICE_INFO and STATUS answer by their type alone. */
+export function answers(m: Record<string, unknown>, seq: number, answer: Answer): boolean {
+  if (m.type !== answer && m.type !== 'nack') return false;
+  if (m.req_type !== 0) return m.req_seq === seq;
+  return m.version === 1 && m.type !== 'nack' && answer !== 'ack';
+}
 
 export class ModuleRefused extends Error {
   constructor(readonly reason: string) {
@@ -49,14 +60,9 @@ export function ask(channel: ModuleChannel, request: ModuleRequest, answer: Answ
       f();
     };
     const matches = (m: Record<string, unknown>) => {
-      const bySeq = m.req_seq === seq; // ACK and NACK name the request they answer
-      if (m.type === 'nack' && bySeq) {
-        done(() => reject(new ModuleRefused(String(m.reason))));
-        return true;
-      }
-      if (m.type !== answer) return false;
-      if (answer === 'ack' && !bySeq) return false;
-      done(() => resolve(m));
+      if (!answers(m, seq, answer)) return false;
+      if (m.type === 'nack') done(() => reject(new ModuleRefused(String(m.reason))));
+      else done(() => resolve(m));
       return true;
     };
     const stop = channel.subscribe({
