@@ -2,8 +2,8 @@
  * each file starts from a device fresh from boot (simulated sensor, empty flash, no SD card);
  * each step's bytes go in through the link, and the answers that come out (ACK, NACK, and the
  * messages answering a request) must be the step's expected ones, in order, and no others; a
- * step may also name what the next SAMPLE must hold. The same files are replayed against the
- * QEMU image by wasm-fusion's device_link_check. */
+ * step may also name what the next SAMPLE must hold. (The QEMU image is checked by wasm-fusion's
+ * device_link_check, which does not replay these files: they assume a device fresh from boot.) */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

@@ -6,8 +6,8 @@
 //!   truncated, version-1 and extended streams. The WASM decoder (tests/web/protocol.test.ts) and
 //!   the firmware's C codec (firmware/tests/test_protocol.c) check the same files.
 //! - `device/*.json`: requests and the answers a device must send to each (the spec's rules for a
-//!   device, as data). The firmware on the host (firmware/tests/test_device_vectors.c) and in QEMU
-//!   (src/bin/device_link_check.rs) replay them.
+//!   device, as data), each from a device fresh from boot. The whole firmware on the host
+//!   (firmware/tests/test_device_vectors.c) replays them.
 //!
 //! Regenerate after a deliberate protocol change: `UPDATE_VECTORS=1 cargo test --test protocol_vectors`.
 
@@ -588,6 +588,53 @@ fn device_cases() -> BTreeMap<String, Value> {
             .done(
                 "SAMPLE flag 0 and STATUS flag 3 say whether the set in force converts the accelerometer or the \
                  magnetometer (not whether a set was loaded); STATUS flag 10 says it came from a CAL_SET not saved",
+            ),
+    );
+
+    // save_calibration numbers the set: the newest cal_seq in flash + 1 (an empty flash counts 0),
+    // whatever the host sent; the set in force takes that number and its new CRC.
+    let mut saved1 = cal;
+    saved1.seq = 1;
+    saved1.crc = saved1.computed_crc();
+    let mut saved2 = cal;
+    saved2.seq = 2;
+    saved2.crc = saved2.computed_crc();
+    c.insert(
+        "saving".into(),
+        Exchange::new()
+            .send(
+                "CAL_SET with cal_seq 7: in force as sent",
+                frame(&Message::CalSet(cal), 1),
+                vec![answer("cal_ack", 1, CAL_SET, 0, json!({"cal_seq": 7, "crc": cal.crc}))],
+            )
+            .send(
+                "save_calibration: ACK after the flash write",
+                cmd(Command::SaveCalibration, 2),
+                vec![ack(2, SAVE_CALIBRATION)],
+            )
+            .send(
+                "CAL_GET: the saved set numbered 1 (empty flash + 1, not the host's 7), its CRC recomputed",
+                frame(&Message::CalGet, 3),
+                vec![answer("calibration", 3, CAL_GET, 0, json!({"cal_seq": 1, "crc": saved1.crc, "crc_ok": true}))],
+            )
+            .send(
+                "saved: neither unsaved nor default",
+                cmd(Command::GetStatus, 4),
+                vec![answer("status", 4, COMMAND, GET_STATUS, json!({"flags": bits(0, unsaved | cal_default)}))],
+            )
+            .send(
+                "save_calibration again: ACK (the same set, the next number)",
+                cmd(Command::SaveCalibration, 5),
+                vec![ack(5, SAVE_CALIBRATION)],
+            )
+            .send(
+                "CAL_GET: cal_seq 2",
+                frame(&Message::CalGet, 6),
+                vec![answer("calibration", 6, CAL_GET, 0, json!({"cal_seq": 2, "crc": saved2.crc}))],
+            )
+            .done(
+                "save_calibration writes the set in force to flash and numbers it: the newest cal_seq stored + 1 \
+                 (the host's cal_seq is kept only until then); STATUS flag 10 clears",
             ),
     );
 
