@@ -780,6 +780,20 @@ fn device_cases() -> BTreeMap<String, Value> {
                 vec![nack(60, COMMAND, GET_INFO, nack_reason::BAD_VERSION)],
             )
             .send(
+                "a version-1 frame of an unknown type, and a version-1 set_rate 5 Hz: NACK bad_version each (a \
+                 frame not of the device's version is refused for that, whatever else is wrong with it)",
+                [raw(1, 0x7f, 64, &[1]), {
+                    let mut b = Vec::new();
+                    encode_version_into(&Message::Command(Command::SetRate { rate_hz: 5 }), 1, 65, &mut b);
+                    b
+                }]
+                .concat(),
+                vec![
+                    nack(64, 0x7f, 0, nack_reason::BAD_VERSION),
+                    nack(65, COMMAND, SET_RATE, nack_reason::BAD_VERSION),
+                ],
+            )
+            .send(
                 "version 3, type unknown: NACK bad_version (the version is checked before the type)",
                 raw(3, 0x7f, 61, &[1]),
                 vec![nack(61, 0x7f, 0, nack_reason::BAD_VERSION)],

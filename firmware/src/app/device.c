@@ -255,7 +255,11 @@ void device_rx(device_t *d, const uint8_t *data, size_t n, uint64_t now_us) {
         decode_reject_t rej;
         switch (decoder_push(&d->rx, data[i], &seq, &m, &rej)) {
         case DECODE_MESSAGE: handle(d, seq, &m, now_us); break;
-        case DECODE_REJECTED: nack(d, rej.seq, rej.type, rej.opcode, rej.reason); break;
+        case DECODE_REJECTED:
+            /* A frame of another version is refused for its version, whatever else is wrong
+             * with it (docs/protocol.md, "Receiving"): the host learns which version to use. */
+            nack(d, rej.seq, rej.type, rej.opcode, rej.version != PROTOCOL_VERSION ? NACK_BAD_VERSION : rej.reason);
+            break;
         default: break; /* garbage: counted in rx stats, never answered */
         }
     }

@@ -31,8 +31,10 @@ static decode_result_t finish_block(decoder_t *d, uint8_t *seq, msg_t *msg, deco
     }
     const uint8_t *payload = body + FRAME_HEADER_LEN;
     size_t payload_len = data_len - FRAME_HEADER_LEN;
-    *reject = (decode_reject_t){
-        .seq = body[2], .type = body[1], .opcode = body[1] == MSG_COMMAND && payload_len ? payload[0] : 0};
+    *reject = (decode_reject_t){.version = body[0],
+                                .seq = body[2],
+                                .type = body[1],
+                                .opcode = body[1] == MSG_COMMAND && payload_len ? payload[0] : 0};
     /* Versions 1 and 2 are read (the device then refuses version 1 itself); every version keeps
      * this frame layer, so a NACK can name the request whatever its version. */
     if (body[0] < 1 || body[0] > PROTOCOL_VERSION) {

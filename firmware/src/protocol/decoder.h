@@ -31,6 +31,7 @@ typedef enum {
 
 /* Header of a rejected frame and why: what a NACK needs. */
 typedef struct {
+    uint8_t version;
     uint8_t seq;
     uint8_t type;
     uint8_t opcode; /* first payload byte of a COMMAND, else 0 */
