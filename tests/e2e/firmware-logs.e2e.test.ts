@@ -90,7 +90,7 @@ describe('a log written by the firmware onto a FAT32 image', () => {
     await page.waitForSelector('body[data-state=playing]', { timeout: 30_000 });
     const summary = (await page.textContent('#summary'))!;
     expect(summary).toMatch(/module log/);
-    expect(summary).toContain(`firmware0.1.0, serial ${info.serial}`);
+    expect(summary).toContain(`firmware${(info.fw_version as number[]).join('.')}, serial ${info.serial}`);
     expect(summary).toContain(`${samples.length.toLocaleString('en')} at 100.0 Hz`);
     expect(summary).not.toMatch(/missing|gaps/);
     // A STATUS every second in the log (docs/protocol.md): the summary shows the battery track.

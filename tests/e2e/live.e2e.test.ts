@@ -136,7 +136,7 @@ describe('live view with the firmware in QEMU', () => {
     await page.waitForSelector('body[data-tab=recording][data-state=playing]', { timeout: 30_000 });
     const summary = (await page.textContent('#summary'))!;
     expect(summary).toMatch(/module log/);
-    expect(summary).toMatch(/simulated|firmware\s*0\.1\.0/);
+    expect(summary).toMatch(/firmware\s*\d+\.\d+\.\d+, serial 51454d55/); // the QEMU module's DEVICE_INFO
     const samples = Number(/samples\s*([\d,]+)/.exec(summary)![1].replace(/,/g, ''));
     // ≈ 2.5 s at the module's rate; QEMU starved of CPU (this machine's other jobs) samples less
     // often, so the bound is loose: that no frame is missing inside the file is what counts.
