@@ -17,8 +17,10 @@ fuzz_target!(|data: &[u8]| {
     }
     assert_eq!(d.stats, whole_stats);
     assert_eq!(chunked.len(), whole.len());
+    // Compared by their encodings: a NaN argument (a valid frame the device refuses) is not
+    // equal to itself.
     for (a, b) in chunked.iter().zip(&whole) {
-        assert_eq!(a, b);
+        assert_eq!(encode_version(&a.message, a.version, a.seq), encode_version(&b.message, b.version, b.seq));
     }
     for m in &whole {
         let frame = encode_version(&m.message, m.version, m.seq);
