@@ -2,8 +2,8 @@
  * each file starts from a device fresh from boot (simulated sensor, empty flash, no SD card);
  * each step's bytes go in through the link, and the answers that come out (ACK, NACK, and the
  * messages answering a request) must be the step's expected ones, in order, and no others; a
- * step may also name what the next SAMPLE must hold. (The QEMU image is checked by wasm-fusion's
- * device_link_check, which does not replay these files: they assume a device fresh from boot.) */
+ * step may also name what the next SAMPLE must hold. wasm-fusion's device_link_check replays the
+ * same files against the QEMU image (a reboot before each). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

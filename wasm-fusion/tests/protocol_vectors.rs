@@ -7,7 +7,8 @@
 //!   the firmware's C codec (firmware/tests/test_protocol.c) check the same files.
 //! - `device/*.json`: requests and the answers a device must send to each (the spec's rules for a
 //!   device, as data), each from a device fresh from boot. The whole firmware on the host
-//!   (firmware/tests/test_device_vectors.c) replays them.
+//!   (firmware/tests/test_device_vectors.c) and the QEMU image (src/bin/device_link_check.rs, a
+//!   `reboot` before each file) replay them.
 //!
 //! Regenerate after a deliberate protocol change: `UPDATE_VECTORS=1 cargo test --test protocol_vectors`.
 

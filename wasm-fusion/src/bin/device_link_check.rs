@@ -10,7 +10,10 @@
 //! on-board orientation away from the known truth while the calibration that undoes them
 //! brings it back; the six accelerometer positions held by `sim_set_pose` read ±1 g on their
 //! axis, the error model shows in the raw counts as M · ideal + offset, and the tumble turns at
-//! its rate.
+//! its rate. First of all, the device vectors (tests/vectors/protocol/device/, docs/protocol.md's
+//! rules for a device as requests and the answers they must get) are replayed, each after a
+//! `reboot` (what they assume: a device fresh from boot with nothing saved; the one that saves
+//! runs last).
 
 #[cfg(unix)]
 fn main() {
@@ -30,7 +33,9 @@ mod link {
     use std::os::unix::net::UnixStream;
     use std::time::{Duration, Instant};
 
+    use wasm_fusion::json::Json;
     use wasm_fusion::orientation::{angle_between, orientation_from_wxyz, EulerZyx};
+    use wasm_fusion::protocol::describe::message_json;
     use wasm_fusion::protocol::frame::PROTOCOL_VERSION;
     use wasm_fusion::protocol::messages::{
         msg_type, nack_reason, sim_motion, Calibration, Command, Message, SimErrorModel, CAL_FORMAT,
@@ -90,7 +95,8 @@ mod link {
             out
         }
         fn reply_to(&mut self, seq: u8) -> Message {
-            self.wait_for(Duration::from_secs(10), |d| match d.message {
+            // 20 s: save_calibration's 1 s erase takes ≈ 5 s of real time in QEMU.
+            self.wait_for(Duration::from_secs(20), |d| match d.message {
                 Message::Ack(a) => a.req_seq == seq,
                 Message::Nack(n) => n.reply.req_seq == seq,
                 _ => false,
@@ -117,6 +123,114 @@ mod link {
             self.wait_for(Duration::from_millis(300), |_| false);
             self.inbox.clear();
         }
+    }
+
+    /// Every member of `want` is in `got` with that value (numbers as f32, the wire type of every
+    /// float); `{"set": m, "clear": n}` stands for a number with the bits of m set and of n clear.
+    fn subset(want: &Json, got: &Json) -> Result<(), String> {
+        fn same(a: &Json, b: &Json) -> bool {
+            match (a, b) {
+                (Json::Num(x), Json::Num(y)) => *x as f32 == *y as f32,
+                (Json::Arr(x), Json::Arr(y)) => x.len() == y.len() && x.iter().zip(y).all(|(p, q)| same(p, q)),
+                _ => a == b,
+            }
+        }
+        let Json::Obj(members) = want else { return Err("expected answer is not an object".into()) };
+        for (key, w) in members {
+            let g = got.get(key).ok_or_else(|| format!("{key}: missing"))?;
+            let bits = (w.get("set").and_then(Json::as_f64), w.get("clear").and_then(Json::as_f64), g.as_f64());
+            let ok = match bits {
+                (Some(set), Some(clear), Some(v)) => {
+                    let (v, set, clear) = (v as u32, set as u32, clear as u32);
+                    v & set == set && v & clear == 0
+                }
+                _ => same(w, g),
+            };
+            if !ok {
+                return Err(format!("{key}: expected {}, got {}", w.compact(), g.compact()));
+            }
+        }
+        Ok(())
+    }
+
+    fn from_hex(s: &str) -> Vec<u8> {
+        (0..s.len() / 2).map(|i| u8::from_str_radix(&s[2 * i..2 * i + 2], 16).unwrap()).collect()
+    }
+
+    /// Replay every device vector on a device just rebooted: each step's bytes in, exactly its
+    /// expected answers out, in order (then 200 ms for any extra one), and the next SAMPLE if the
+    /// step names one.
+    fn device_vectors(link: &mut Link) {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/vectors/protocol/device");
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .unwrap_or_else(|e| fail(&format!("{dir}: {e}")))
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
+        // Saving leaves a set in flash, which the others must not find.
+        files.sort_by_key(|p| (p.file_stem().is_some_and(|n| n == "saving"), p.clone()));
+        check(files.len() >= 6, &format!("{} device vector files", files.len()));
+        for path in files {
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            let v =
+                Json::parse(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| fail(&format!("{name}: {e}")));
+            let s = link.command(Command::Reboot);
+            link.expect_ack(s, &format!("{name}: reboot first"));
+            std::thread::sleep(Duration::from_millis(1500));
+            link.flush();
+            let steps = v.get("steps").and_then(Json::as_array).unwrap_or_else(|| fail(&format!("{name}: no steps")));
+            for step in steps {
+                let note = step.get("note").and_then(Json::as_str).unwrap_or("");
+                let expect = step.get("expect").and_then(Json::as_array).unwrap_or(&[]);
+                link.inbox.clear();
+                link.send_raw(&from_hex(step.get("send").and_then(Json::as_str).unwrap_or("")));
+                let mut answers = Vec::new();
+                let mut after_answers = Vec::new();
+                // Long enough for save_calibration: QEMU runs its 1 s flash-erase busy wait in ≈ 5 s
+                // (more on a loaded machine).
+                let end = Instant::now() + Duration::from_secs(20);
+                let mut extra_until = None;
+                loop {
+                    let now = Instant::now();
+                    if extra_until.is_some_and(|t| now >= t) || (extra_until.is_none() && now >= end) {
+                        break;
+                    }
+                    link.wait_for(Duration::from_millis(20), |_| false);
+                    for d in link.inbox.drain(..) {
+                        if d.message.reply().is_answer() {
+                            answers.push(d);
+                        } else if answers.len() >= expect.len() {
+                            after_answers.push(d);
+                        }
+                    }
+                    if answers.len() >= expect.len() && extra_until.is_none() {
+                        extra_until = Some(Instant::now() + Duration::from_millis(200));
+                    }
+                }
+                if answers.len() != expect.len() {
+                    let got: Vec<String> = answers.iter().map(|d| message_json(d).compact()).collect();
+                    fail(&format!("{name}, {note}: {} answers, expected {}: {got:?}", answers.len(), expect.len()));
+                }
+                for (want, got) in expect.iter().zip(&answers) {
+                    subset(want, &message_json(got)).unwrap_or_else(|e| fail(&format!("{name}, {note}: {e}")));
+                }
+                if let Some(want) = step.get("sample") {
+                    let sample = after_answers
+                        .into_iter()
+                        .find(|d| matches!(d.message, Message::Sample(_)))
+                        .or_else(|| link.wait_for(Duration::from_secs(2), |d| matches!(d.message, Message::Sample(_))));
+                    let sample = sample.unwrap_or_else(|| fail(&format!("{name}, {note}: no SAMPLE")));
+                    subset(want, &message_json(&sample))
+                        .unwrap_or_else(|e| fail(&format!("{name}, {note}: sample {e}")));
+                }
+            }
+            println!("ok   device vectors {name}: {} steps, each answered as written", steps.len());
+        }
+        // Back to a fresh boot (the saved set stays) for the checks below.
+        let s = link.command(Command::Reboot);
+        link.expect_ack(s, "reboot after the device vectors");
+        std::thread::sleep(Duration::from_millis(1500));
+        link.flush();
     }
 
     fn fail(msg: &str) -> ! {
@@ -276,6 +390,7 @@ mod link {
             }
             _ => fail("no DEVICE_INFO"),
         }
+        device_vectors(&mut link);
 
         // Streaming at 100 Hz, then 50 Hz.
         let s = link.command(Command::StartStream);
