@@ -292,14 +292,21 @@ static void test_crystal_fails_while_streaming(void **state) {
     const int64_t skew_before = clock_skew_us();
     const int before = hw_count(MSG_SAMPLE);
     stm32_model_fail_hse();
-    run_ms(2000);
+    /* A byte that leaves the UART while the NMI rebuilds the PLL from HSI goes at the wrong baud
+     * rate, as on the chip: whether one does depends on where in the stream the crystal fails.
+     * After the rebuild, none may. */
+    run_ms(5);
+    const uint32_t garbled_at_switch = stm32_model_stats.uart_garbled;
+    run_ms(1995);
     const int after = hw_count(MSG_SAMPLE) - before;
     const msg_status_t *st = status_now();
-    printf("crystal lost: %d samples in the next 2 s, HCLK %u Hz\n", after, stm32_model_hclk_hz());
+    printf("crystal lost: %d samples in the next 2 s, HCLK %u Hz, %u bytes garbled during the switch\n", after,
+           stm32_model_hclk_hz(), garbled_at_switch);
     assert_in_range(after, 195, 202);
     assert_true(st->flags & STATUS_CLOCK_FAULT);
     assert_int_equal(stm32_model_hclk_hz(), 168000000u);
-    assert_int_equal(stm32_model_stats.uart_garbled, 0);
+    assert_true(garbled_at_switch <= 2);
+    assert_int_equal(stm32_model_stats.uart_garbled, garbled_at_switch);
     printf("crystal lost: the device clock %lld µs behind before, %lld µs after\n", (long long)skew_before,
            (long long)clock_skew_us());
     const int64_t drift = clock_skew_us() - skew_before;

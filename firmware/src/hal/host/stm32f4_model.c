@@ -793,6 +793,10 @@ static bool dispatch(void) {
     if (M.pend_systick) {
         M.pend_systick = false;
         stm32_regfile.icsr &= ~SCB_ICSR_PENDSTSET;
+        /* The counter reads 0 for one clock and reloads on the next, long before the handler's
+         * first instruction (exception entry takes 12 cycles, PM0214 §2.3.7): a time base that
+         * reads the ms count and VAL must never see the count already incremented with VAL 0. */
+        if (M.st_val == 0) M.st_val = stm32_regfile.systick.VAL = stm32_regfile.systick.LOAD & 0xFFFFFF;
         run_handler(EXC_SYSTICK);
         return true;
     }
