@@ -101,8 +101,12 @@ describe('live view with the firmware in QEMU', () => {
   it('connects to the virtual module, shows its info, streams and turns the board', async () => {
     const { page } = app;
     await page.click('#tab-live');
-    await page.fill('#virtual-url', bridge.url);
-    await page.click('#connect-virtual');
+    // A retry after a failure finds its link already made: connect once (a second link to the same
+    // module would make the gap test's recording two files).
+    if ((await page.getAttribute('body', 'data-live')) !== 'connected') {
+      await page.fill('#virtual-url', bridge.url);
+      await page.click('#connect-virtual');
+    }
     await page.waitForSelector('body[data-live=connected]');
     await expect.poll(async () => await page.textContent('#live-device'), { timeout: 30_000 }).toContain('simulated sensor');
     await expect.poll(async () => Number(await page.getAttribute('body', 'data-live-samples')), { timeout: 30_000 }).toBeGreaterThan(300);
