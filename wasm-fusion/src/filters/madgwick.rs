@@ -14,9 +14,9 @@
 //! unit magnitude). `legacy_half_field_reference = true` reproduces the C code for comparison.
 
 use super::params::Params;
-use super::sample_guard::{SampleGuard, DEFAULT_MAX_GAP_S};
-use super::{flags, BiasEstimate, MargSample, OrientationFilter};
-use crate::orientation::{orientation_from_acc, orientation_from_acc_mag, EarthFrame, Orientation};
+use super::sample_guard::{is_usable, SampleGuard, DEFAULT_MAX_GAP_S};
+use super::{flags, BatchOutput, BiasEstimate, MargSample, OrientationFilter, SampleSeries};
+use crate::orientation::{change_earth_frame, orientation_from_acc, orientation_from_acc_mag, EarthFrame, Orientation};
 
 /// Settings of the Madgwick filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -201,8 +201,13 @@ impl Madgwick {
     ///
     /// The thresholds are those of the published form: `|s|² > 1e-30` for a usable gradient,
     /// `|q'|² = |q'·r|²/r² > 1e-30` for a usable update.
+    ///
+    /// **f32 arithmetic**, as the module itself runs the filter (firmware/src/app/madgwick.c),
+    /// with exact square roots and divisions (no approximate reciprocal square root). The BROAD
+    /// results stay within 0.02° of the f64 published form on every trial
+    /// (`tests/madgwick_reference.rs`); the tests here compare single steps and long runs.
     #[inline(always)]
-    fn step_fast(&self, q: [f64; 4], g: [f64; 3], acc: Option<[f64; 3]>, mag: Option<[f64; 3]>, dt: f64) -> Step {
+    fn step_fast(&self, q: [f32; 4], g: [f32; 3], acc: Option<[f32; 3]>, mag: Option<[f32; 3]>, dt: f32) -> StepF32 {
         let [q0, q1, q2, q3] = q;
         let [gx, gy, gz] = g;
         // a = q + q̇_ω dt, q̇_ω = ½ q ⊗ [0 ω] (eq. 11).
@@ -216,9 +221,9 @@ impl Madgwick {
         ];
         let a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + a[3] * a[3];
         let Some(acc) = acc else {
-            return Step { q: normalised(a, a2), s_unit: None };
+            return StepF32 { q: normalised_f32(a, a2), s_unit: None };
         };
-        let an = inv_norm(acc);
+        let an = inv_norm_f32(acc);
         let (ax, ay, az) = (acc[0] * an, acc[1] * an, acc[2] * an);
         // Gravity part, as in the published form (eqs. 25–26).
         let fg0 = 2.0 * (q1 * q3 - q0 * q2) - ax;
@@ -232,7 +237,7 @@ impl Madgwick {
         let (p, qv, bx, bx2) = match mag {
             None => ([g0, g1, g2, g3], [0.0; 4], 0.0, 0.0),
             Some(m) => {
-                let mn = inv_norm(m);
+                let mn = inv_norm_f32(m);
                 let (mx, my, mz) = (m[0] * mn, m[1] * mn, m[2] * mn);
                 // h = q ⊗ m ⊗ q* (eq. 45) and b = [bx 0 bz] (eq. 46), with the reference scale
                 // applied to m (off the chain from q) rather than to h.
@@ -262,7 +267,7 @@ impl Madgwick {
                 // Ũ = [0 −q₃ q₂; 0 q₂ q₃; −2q₂ q₁ q₀; −2q₃ −q₀ q₁],
                 // W̃ = [−q₂ q₁ 0; q₃ q₀ −2q₁; −q₀ q₃ −2q₂; q₁ q₂ 0].
                 // P = g + 2bz(W̃·E) + 2bx²(Ũ·A), Q = 2(Ũ·E) + 2bz(W̃·A).
-                let ua = |x: [f64; 3]| {
+                let ua = |x: [f32; 3]| {
                     [
                         -q3 * x[1] + q2 * x[2],
                         q2 * x[1] + q3 * x[2],
@@ -270,7 +275,7 @@ impl Madgwick {
                         -2.0 * q3 * x[0] - q0 * x[1] + q1 * x[2],
                     ]
                 };
-                let wa = |x: [f64; 3]| {
+                let wa = |x: [f32; 3]| {
                     [
                         -q2 * x[0] + q1 * x[1],
                         q3 * x[0] + q0 * x[1] - 2.0 * q1 * x[2],
@@ -281,20 +286,20 @@ impl Madgwick {
                 let (u_a, u_e, w_a, w_e) = (ua(aa), ua(e), wa(aa), wa(e));
                 let (bz2, bx2_2) = (2.0 * bz, 2.0 * bx2);
                 let gg = [g0, g1, g2, g3];
-                let p: [f64; 4] = std::array::from_fn(|i| gg[i] + bz2 * w_e[i] + bx2_2 * u_a[i]);
-                let qv: [f64; 4] = std::array::from_fn(|i| 2.0 * u_e[i] + bz2 * w_a[i]);
+                let p: [f32; 4] = std::array::from_fn(|i| gg[i] + bz2 * w_e[i] + bx2_2 * u_a[i]);
+                let qv: [f32; 4] = std::array::from_fn(|i| 2.0 * u_e[i] + bz2 * w_a[i]);
                 (p, qv, bx, bx2)
             }
         };
-        let dot4 = |x: [f64; 4], y: [f64; 4]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3];
+        let dot4 = |x: [f32; 4], y: [f32; 4]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3];
         // (Grouped so that only one multiply-add follows each square root.)
         let s2 = (dot4(p, p) + bx2 * dot4(qv, qv)) + bx * (2.0 * dot4(p, qv));
         if !(s2 > 1e-30 && s2.is_finite()) {
-            return Step { q: normalised(a, a2), s_unit: None };
+            return StepF32 { q: normalised_f32(a, a2), s_unit: None };
         }
-        let s: [f64; 4] = std::array::from_fn(|i| p[i] + bx * qv[i]);
+        let s: [f32; 4] = std::array::from_fn(|i| p[i] + bx * qv[i]);
         let a_s = dot4(a, p) + bx * dot4(a, qv);
-        let bdt = self.settings.beta * dt;
+        let bdt = self.settings.beta as f32 * dt;
         let r = s2.sqrt();
         let d2 = s2 * (a2 + bdt * bdt) - r * (2.0 * bdt * a_s);
         let q = (d2.is_finite() && d2 > 1e-30 * s2).then(|| {
@@ -306,7 +311,7 @@ impl Madgwick {
             let n = 1.0 / r;
             s.map(|v| v * n)
         });
-        Step { q, s_unit }
+        StepF32 { q, s_unit }
     }
 }
 
@@ -319,13 +324,24 @@ struct Step {
     s_unit: Option<[f64; 4]>,
 }
 
-/// `v / |v|` given `|v|²`, or `None` when that is not usable (the published form's test).
+/// One step of the f32 form.
+struct StepF32 {
+    q: Option<[f32; 4]>,
+    s_unit: Option<[f32; 4]>,
+}
+
+/// `v / |v|` given `|v|²`, or `None` when that is not usable (f32).
 #[inline(always)]
-fn normalised(v: [f64; 4], norm2: f64) -> Option<[f64; 4]> {
+fn normalised_f32(v: [f32; 4], norm2: f32) -> Option<[f32; 4]> {
     (norm2.is_finite() && norm2 > 1e-30).then(|| {
         let n = 1.0 / norm2.sqrt();
         v.map(|x| x * n)
     })
+}
+
+#[inline(always)]
+fn inv_norm_f32(v: [f32; 3]) -> f32 {
+    1.0 / (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
 #[inline(always)]
@@ -354,7 +370,9 @@ impl Madgwick {
         let q = self.q;
         let g = [gyr[0] - self.bias_rad_s[0], gyr[1] - self.bias_rad_s[1], gyr[2] - self.bias_rad_s[2]];
         let step = if FAST {
-            self.step_fast(q, g, c.acc_m_s2, mag, dt)
+            let f32v = |v: [f64; 3]| v.map(|x| x as f32);
+            let s = self.step_fast(q.map(|x| x as f32), f32v(g), c.acc_m_s2.map(f32v), mag.map(f32v), dt as f32);
+            Step { q: s.q.map(|q| q.map(f64::from)), s_unit: s.s_unit.map(|s| s.map(f64::from)) }
         } else {
             self.step_published(q, g, c.acc_m_s2, mag, dt)
         };
@@ -379,6 +397,45 @@ impl Madgwick {
             self.q = q;
         }
         f
+    }
+}
+
+impl Madgwick {
+    /// A whole recording in one loop, the batch API's path ([`super::registry::run_batch`]):
+    /// the same filter as [`OrientationFilter::update`] per sample, with the ordinary sample
+    /// (started, a regular time step, every vector usable, no bias drift compensation) read
+    /// straight from the f32 arrays and stepped in f32 with the orientation held in f32
+    /// registers; any other sample goes through `update`. The output is in `frame`.
+    pub fn run_batch(&mut self, series: &SampleSeries, frame: EarthFrame) -> BatchOutput {
+        let n = series.len();
+        let mut out = BatchOutput::with_capacity(n);
+        let to_frame = change_earth_frame(&Orientation::identity(), EarthFrame::Nwu, frame);
+        let has_mag = self.settings.use_magnetometer && !series.mag_ut.is_empty();
+        let mag_unused = if has_mag { 0 } else { flags::MAG_UNUSED };
+        let v3 = |a: &[f32], i: usize| [a[3 * i], a[3 * i + 1], a[3 * i + 2]];
+        let wide = |v: [f32; 3]| v.map(f64::from);
+        for i in 0..n {
+            let (acc, gyr) = (v3(series.acc_m_s2, i), v3(series.gyr_rad_s, i));
+            let mag = has_mag.then(|| v3(series.mag_ut, i));
+            let ordinary = self.initialised
+                && self.settings.zeta == 0.0
+                && gyr.iter().all(|v| v.is_finite())
+                && is_usable(wide(acc))
+                && mag.is_none_or(|m| is_usable(wide(m)));
+            let dt = if ordinary { self.guard.ordinary_step_s(series.t_s[i]) } else { None };
+            let f = match dt {
+                Some(dt) => {
+                    let q = self.q.map(|x| x as f32);
+                    if let Some(q) = self.step_fast(q, gyr, Some(acc), mag, dt as f32).q {
+                        self.q = q.map(f64::from);
+                    }
+                    mag_unused
+                }
+                None => self.update(&series.sample(i)),
+            };
+            out.push(&(to_frame * self.orientation()), f);
+        }
+        out
     }
 }
 

@@ -34,10 +34,8 @@ pub fn run_batch(name: &str, params: &str, series: &SampleSeries, frame: EarthFr
         "robust_offline" => run_offline(&offline_settings(&mut p), series, frame),
         "robust" => run_streaming(&mut Robust::new(RobustSettings::from_params(&mut p, true)), series, frame),
         "robust_imu" => run_streaming(&mut Robust::new(RobustSettings::from_params(&mut p, false)), series, frame),
-        "madgwick" => run_streaming(&mut Madgwick::new(MadgwickSettings::from_params(&mut p, true)), series, frame),
-        "madgwick_imu" => {
-            run_streaming(&mut Madgwick::new(MadgwickSettings::from_params(&mut p, false)), series, frame)
-        }
+        "madgwick" => Madgwick::new(MadgwickSettings::from_params(&mut p, true)).run_batch(series, frame),
+        "madgwick_imu" => Madgwick::new(MadgwickSettings::from_params(&mut p, false)).run_batch(series, frame),
         _ => return Err(format!("no filter named '{name}' (have: {})", FILTER_NAMES.join(", "))),
     };
     p.finish(name)?;

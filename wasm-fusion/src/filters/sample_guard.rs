@@ -31,14 +31,32 @@ impl Default for SampleGuard {
     }
 }
 
-fn usable(v: [f64; 3]) -> Option<[f64; 3]> {
+/// Whether a vector is usable: finite and not (near) zero.
+#[inline]
+pub fn is_usable(v: [f64; 3]) -> bool {
     let n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    (n2.is_finite() && n2 > 1e-20).then_some(v)
+    n2.is_finite() && n2 > 1e-20
+}
+
+fn usable(v: [f64; 3]) -> Option<[f64; 3]> {
+    is_usable(v).then_some(v)
 }
 
 impl SampleGuard {
     pub fn new(max_gap_s: f64) -> Self {
         Self { last_t_s: None, max_gap_s }
+    }
+
+    /// The ordinary case of [`SampleGuard::check`]'s clock alone: the time step when `t_s` is
+    /// finite and follows the last one by more than 0 and at most `max_gap_s` (the stamp is then
+    /// adopted); `None`, with nothing changed, for anything else (`check` handles that).
+    #[inline]
+    pub fn ordinary_step_s(&mut self, t_s: f64) -> Option<f64> {
+        let dt = t_s - self.last_t_s?;
+        (dt > 0.0 && dt <= self.max_gap_s).then(|| {
+            self.last_t_s = Some(t_s);
+            dt
+        })
     }
 
     pub fn check(&mut self, s: &MargSample) -> CheckedSample {
@@ -90,10 +108,13 @@ mod tests {
         let mut g = SampleGuard::default();
         assert_eq!(g.check(&sample(0.0)).dt_s, None);
         assert!((g.check(&sample(0.01)).dt_s.unwrap() - 0.01).abs() < 1e-15);
+        assert!((g.ordinary_step_s(0.015).unwrap() - 0.005).abs() < 1e-15);
+        assert!(g.ordinary_step_s(0.015).is_none() && g.ordinary_step_s(f64::NAN).is_none());
+        assert!(g.ordinary_step_s(3.0).is_none(), "a gap is left to check");
         let back = g.check(&sample(0.005));
         assert_eq!(back.dt_s, None);
         assert_ne!(back.flags & flags::TIME_GAP, 0);
-        assert!((g.check(&sample(0.02)).dt_s.unwrap() - 0.01).abs() < 1e-12, "a backwards stamp is not adopted");
+        assert!((g.check(&sample(0.02)).dt_s.unwrap() - 0.005).abs() < 1e-12, "a backwards stamp is not adopted");
         let gap = g.check(&sample(5.0));
         assert_ne!(gap.flags & flags::TIME_GAP, 0);
         assert!((g.check(&sample(5.01)).dt_s.unwrap() - 0.01).abs() < 1e-12);

@@ -12,14 +12,19 @@
 //!   [`limb_accuracy`]: simulate, fuse, align and compare the angles;
 //! * [`broad_metric`]: the BROAD benchmark's orientation error (RMSE of total, heading and
 //!   inclination error);
+//! * [`broad_reference`]: VQF's figures per BROAD trial, the kind of motion of a trial, the two
+//!   cross-validation folds of the shared trials; [`parameter_search`]: the coordinate search
+//!   that picks filter settings on a training fold;
 //! * [`seeded_rng`]: the small seeded random generator of the tests and simulations;
 //! * [`protocol_examples`]: one example of every protocol message (unit tests and the shared
 //!   test vectors).
 
 pub mod broad_metric;
+pub mod broad_reference;
 pub mod gait_accuracy;
 pub mod limb_accuracy;
 pub mod limb_simulation;
+pub mod parameter_search;
 pub mod protocol_examples;
 pub mod seeded_rng;
 pub mod walking_simulation;
