@@ -9,6 +9,7 @@
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
+import { runTool } from './run-tool.mjs';
 
 const repo = resolve(new URL('..', import.meta.url).pathname);
 const VERSION = '2.6.0';
@@ -114,11 +115,7 @@ mkdirSync(outDir, { recursive: true });
 const { files, reference } = prepare(outDir);
 const results = {};
 for (const foot of ['left', 'right']) {
-  const json = execFileSync(
-    'cargo',
-    ['run', '--quiet', '--release', '--manifest-path', 'wasm-fusion/Cargo.toml', '--bin', 'gait', '--', files[foot]],
-    { cwd: repo, encoding: 'utf8', stdio: ['ignore', 'pipe', 'inherit'] },
-  );
+  const json = runTool('gait', [files[foot]], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'inherit'] });
   const report = JSON.parse(json);
   const hs = report.strides.map((s) => s.heel_strike_s);
   // A stride's end is the next heel strike: the last one counts too.
