@@ -7,10 +7,11 @@
 // existing clone, bare or not), scripts/broad_trials.py converts each trial to the CSV layout of
 // ../shared/broad/README.md in node_modules/.cache/broad and measures VQF and offline VQF on it with the `vqf`
 // package (PyPI, installed with numpy and scipy into a virtual environment in that cache). Then
-// `bench_accuracy --compare` prints the table. A second run reuses the cache and takes seconds.
+// `bench_accuracy --compare` (scripts/run-tool.sh) prints the table. A second run reuses the cache and takes seconds.
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readdirSync } from 'node:fs';
 import { join, resolve } from 'node:path';
+import { runTool } from './run-tool.mjs';
 
 const repo = resolve(new URL('..', import.meta.url).pathname);
 const cache = join(repo, 'node_modules/.cache/broad');
@@ -53,20 +54,6 @@ const heldOut = readdirSync(cache)
   .sort()
   .map((f) => join(cache, f));
 if (heldOut.length === 0) throw new Error(`no held-out trials in ${cache}`);
-run('cargo', [
-  'run',
-  '--quiet',
-  '--release',
-  '--manifest-path',
-  join(repo, 'wasm-fusion/Cargo.toml'),
-  '--features',
-  'cli,testkit',
-  '--bin',
-  'bench_accuracy',
-  '--',
-  '--compare',
-  '--reference',
-  join(cache, 'vqf_reference.json'),
-  ...process.argv.slice(2),
-  ...heldOut,
-]);
+runTool('bench_accuracy', ['--compare', '--reference', join(cache, 'vqf_reference.json'), ...process.argv.slice(2), ...heldOut], {
+  stdio: ['ignore', 'inherit', 'inherit'],
+});

@@ -1,8 +1,10 @@
 //! Madgwick test vectors for the firmware (tests/vectors/madgwick/*.json at the repository
-//! root): input samples and this crate's orientation after every step, default settings
-//! (β = 0.12 rad/s, magnetometer on). The firmware's float32 port
-//! (firmware/src/app/madgwick.c) must follow within a small tolerance. Generated and checked
-//! here so they cannot drift; `UPDATE_VECTORS=1 cargo test --test madgwick_vectors` rewrites them.
+//! root): input samples and the orientation after every step of the published equations in f64
+//! (`published_f64`, β = 0.12 rad/s, magnetometer on), the reference. Both f32 forms follow it
+//! within the same 5e-5 per quaternion component: the firmware's port
+//! (firmware/src/app/madgwick.c, firmware/tests/test_madgwick.c) and this crate's default f32
+//! step (checked here). Generated and checked here so they cannot drift;
+//! `UPDATE_VECTORS=1 cargo test --test madgwick_vectors` rewrites them.
 
 use std::path::PathBuf;
 
@@ -35,8 +37,18 @@ struct Step {
     mag: Option<[f64; 3]>,
 }
 
+/// The reference: the published equations in f64.
+const REFERENCE: MadgwickSettings = MadgwickSettings {
+    beta: 0.12,
+    zeta: 0.0,
+    use_magnetometer: true,
+    legacy_half_field_reference: false,
+    max_gap_s: 1.0,
+    published_f64: true,
+};
+
 fn run(description: &str, steps: &[Step]) -> Value {
-    let mut f = Madgwick::new(MadgwickSettings::default());
+    let mut f = Madgwick::new(REFERENCE);
     let mut out = Vec::new();
     for s in steps {
         let sample = MargSample {
@@ -56,7 +68,7 @@ fn run(description: &str, steps: &[Step]) -> Value {
             "flags": flags,
         }));
     }
-    json!({ "description": description, "beta": MadgwickSettings::default().beta, "steps": out })
+    json!({ "description": description, "beta": REFERENCE.beta, "steps": out })
 }
 
 /// Ideal readings plus a gyroscope bias and small deterministic noise, as a real sensor has:
@@ -153,4 +165,39 @@ fn madgwick_vectors_on_disk_match_the_filter() {
         let v: Value = serde_json::from_str(&serde_json::to_string(v).unwrap()).unwrap();
         assert_eq!(disk, v, "{name}.json differs from the filter (UPDATE_VECTORS=1 regenerates)");
     }
+}
+
+#[test]
+fn the_f32_filter_follows_the_vectors_as_closely_as_the_firmware_must() {
+    // The same check as firmware/tests/test_madgwick.c, on this crate's default (f32) filter.
+    assert_eq!(
+        MadgwickSettings { published_f64: true, ..Default::default() },
+        REFERENCE,
+        "the vectors are made with the default settings but the f64 form"
+    );
+    let mut worst = 0.0f64;
+    for (name, v) in cases() {
+        let mut f = Madgwick::new(MadgwickSettings::default());
+        for (k, st) in v["steps"].as_array().unwrap().iter().enumerate() {
+            let v3 = |x: &Value| [0, 1, 2].map(|i| x[i].as_f64().unwrap());
+            let sample = MargSample {
+                t_s: st["t_us"].as_u64().unwrap() as f64 * 1e-6,
+                acc_m_s2: v3(&st["acc"]),
+                gyr_rad_s: v3(&st["gyr"]),
+                mag_ut: if st["mag"].is_null() { [f64::NAN; 3] } else { v3(&st["mag"]) },
+            };
+            assert_eq!(u64::from(f.update(&sample)), st["flags"].as_u64().unwrap(), "{name} step {k}: flags");
+            let q = f.orientation();
+            let want = [0, 1, 2, 3].map(|i| st["quat_wxyz"][i].as_f64().unwrap());
+            let dot: f64 = [q.w, q.i, q.j, q.k].iter().zip(&want).map(|(a, b)| a * b).sum();
+            let sign = dot.signum();
+            for (i, (a, b)) in [q.w, q.i, q.j, q.k].iter().zip(&want).enumerate() {
+                let e = (sign * a - b).abs();
+                worst = worst.max(e);
+                assert!(e <= 5e-5, "{name} step {k}: q[{i}] = {a}, reference {b}");
+            }
+        }
+    }
+    assert!(worst > 0.0, "the default filter is the f32 form, so it cannot equal the f64 reference exactly");
+    eprintln!("largest difference of the f32 filter from the f64 vectors: {worst:.2e}");
 }

@@ -173,7 +173,8 @@ fn print_rows(rows: &[Row], online: &str, offline: &str) {
     let line = |name: &str, rs: &[&Row]| {
         let on = mean_of(rs, |r| Some(r.online_deg)).unwrap();
         let off = mean_of(rs, |r| Some(r.offline_deg)).unwrap();
-        let (vqf, vqf_off) = (mean_of(rs, |r| r.vqf.map(|v| v.online_deg)), mean_of(rs, |r| r.vqf.map(|v| v.offline_deg)));
+        let (vqf, vqf_off) =
+            (mean_of(rs, |r| r.vqf.map(|v| v.online_deg)), mean_of(rs, |r| r.vqf.map(|v| v.offline_deg)));
         println!(
             "| {name} | {on:.2} | {} | {} | {off:.2} | {} | {} | {} |",
             fmt_deg(vqf),

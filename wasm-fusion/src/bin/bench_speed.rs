@@ -1,5 +1,10 @@
 //! Native half of `npm run bench:speed`: samples per second of each filter on the longest trial
 //! (or the file given), release build. Prints one line per filter; `--json` for machines.
+//!
+//! `--filter NAME[:key=value;…]` (repeatable) times only those; `--min-s S` times repetitions for
+//! at least S seconds (default 1; 0 = one run after the warm-up, for counting instructions:
+//! `valgrind --tool=callgrind --toggle-collect='*registry*run_batch*' … --min-s 0` counts two
+//! runs).
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -21,33 +26,43 @@ fn longest_trial() -> Option<PathBuf> {
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let json = args.iter().any(|a| a == "--json");
-    let path = args
-        .iter()
-        .find(|a| !a.starts_with("--"))
-        .map(PathBuf::from)
-        .or_else(longest_trial)
-        .expect("no trial file given or found");
+    let mut json = false;
+    let mut min_s = 1.0;
+    let mut filters: Vec<String> = Vec::new();
+    let mut path = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--json" => json = true,
+            "--filter" => filters.push(args.next().expect("--filter NAME[:params]")),
+            "--min-s" => min_s = args.next().and_then(|v| v.parse().ok()).expect("--min-s SECONDS"),
+            _ => path = Some(PathBuf::from(a)),
+        }
+    }
+    if filters.is_empty() {
+        filters = FILTER_NAMES.iter().map(|n| n.to_string()).collect();
+    }
+    let path = path.or_else(longest_trial).expect("no trial file given or found");
     let bytes = std::fs::read(&path).expect("read trial");
     let mut text = String::new();
     flate2::read::MultiGzDecoder::new(&bytes[..]).read_to_string(&mut text).expect("gunzip");
     let rec = broad_csv::parse(&text).expect("parse trial");
     let series = rec.series();
     let mut rows = Vec::new();
-    for name in FILTER_NAMES {
-        // Warm up once, then time enough repetitions for ≥ 1 s.
-        let _ = run_batch(name, "", &series, EarthFrame::Enu).unwrap();
+    for spec in &filters {
+        let (name, params) = spec.split_once(':').unwrap_or((spec, ""));
+        // Warm up once, then time enough repetitions for ≥ min_s (at least one).
+        let _ = run_batch(name, params, &series, EarthFrame::Enu).unwrap();
         let (mut reps, start) = (0u32, Instant::now());
         let mut check = 0.0;
-        while start.elapsed().as_secs_f64() < 1.0 {
-            let out = run_batch(name, "", &series, EarthFrame::Enu).unwrap();
+        while reps == 0 || start.elapsed().as_secs_f64() < min_s {
+            let out = run_batch(name, params, &series, EarthFrame::Enu).unwrap();
             check += out.quat_wxyz[out.quat_wxyz.len() - 4];
             reps += 1;
         }
         let secs = start.elapsed().as_secs_f64();
         let rate = reps as f64 * series.len() as f64 / secs;
-        rows.push((name, rate, check));
+        rows.push((spec.as_str(), rate, check));
     }
     let file = path.file_name().unwrap().to_string_lossy().to_string();
     if json {

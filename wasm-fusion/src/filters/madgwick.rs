@@ -15,7 +15,7 @@
 
 use super::params::Params;
 use super::sample_guard::{is_usable, SampleGuard, DEFAULT_MAX_GAP_S};
-use super::{flags, BatchOutput, BiasEstimate, MargSample, OrientationFilter, SampleSeries};
+use super::{flags, run_streaming, BatchOutput, BiasEstimate, MargSample, OrientationFilter, SampleSeries};
 use crate::orientation::{change_earth_frame, orientation_from_acc, orientation_from_acc_mag, EarthFrame, Orientation};
 
 /// Settings of the Madgwick filter.
@@ -33,6 +33,10 @@ pub struct MadgwickSettings {
     pub legacy_half_field_reference: bool,
     /// Longest time step integrated, s; longer steps are held as gaps.
     pub max_gap_s: f64,
+    /// Run the published equations as written, in f64 (`Madgwick::step_published`), instead of
+    /// the rearranged f32 step the filter otherwise runs: the reference the f32 form and the
+    /// firmware's port are checked against (about half the speed).
+    pub published_f64: bool,
 }
 
 impl Default for MadgwickSettings {
@@ -43,6 +47,7 @@ impl Default for MadgwickSettings {
             use_magnetometer: true,
             legacy_half_field_reference: false,
             max_gap_s: DEFAULT_MAX_GAP_S,
+            published_f64: false,
         }
     }
 }
@@ -57,6 +62,7 @@ impl MadgwickSettings {
             use_magnetometer,
             legacy_half_field_reference: p.get_bool("legacy_half_field_reference", d.legacy_half_field_reference),
             max_gap_s: p.get("max_gap_s", d.max_gap_s),
+            published_f64: p.get_bool("published_f64", d.published_f64),
         }
     }
 }
@@ -182,7 +188,8 @@ impl Madgwick {
 
     /// The same step as [`Madgwick::step_published`], rearranged so that fewer operations lie on
     /// the chain from one sample's `q` to the next (that chain, not the operation count, sets
-    /// the speed). Exact in exact arithmetic; rounding differs at the 1e-16 level.
+    /// the speed). Exact in exact arithmetic; evaluated in f32 (below), so it differs from the f64
+    /// published form by f32 rounding (a few 1e-7 per step).
     ///
     /// * **Gradient as a polynomial in `bx`.** Write `f_b = bx·A + E` with `E = bz·B − m` (eq. 29:
     ///   `A = (1 − 2q₂² − 2q₃², 2(q₁q₂ − q₀q₃), 2(q₀q₂ + q₁q₃))`, `B = (2(q₁q₃ − q₀q₂),
@@ -407,6 +414,9 @@ impl Madgwick {
     /// straight from the f32 arrays and stepped in f32 with the orientation held in f32
     /// registers; any other sample goes through `update`. The output is in `frame`.
     pub fn run_batch(&mut self, series: &SampleSeries, frame: EarthFrame) -> BatchOutput {
+        if self.settings.published_f64 {
+            return run_streaming(self, series, frame);
+        }
         let n = series.len();
         let mut out = BatchOutput::with_capacity(n);
         let to_frame = change_earth_frame(&Orientation::identity(), EarthFrame::Nwu, frame);
@@ -444,7 +454,11 @@ impl OrientationFilter for Madgwick {
     // samples/s, best of 3 s runs side by side; the cause was not analysed).
     #[inline(never)]
     fn update(&mut self, sample: &MargSample) -> u16 {
-        self.update_with::<true>(sample)
+        if self.settings.published_f64 {
+            self.update_with::<false>(sample)
+        } else {
+            self.update_with::<true>(sample)
+        }
     }
 
     fn orientation(&self) -> Orientation {
@@ -592,7 +606,7 @@ mod tests {
         // Random states and samples, every variant: MARG, IMU-only, the legacy half-field
         // reference, bias drift compensation, missing accelerometer or magnetometer samples.
         let mut rng = Lcg(0x5eed);
-        let mut compared = 0;
+        let (mut compared, mut worst) = (0, 0.0f64);
         for trial in 0..20_000 {
             let settings = MadgwickSettings {
                 beta: rng.range(0.01, 2.0),
@@ -619,21 +633,23 @@ mod tests {
             let (mut fast, mut published) = (f.clone(), f.clone());
             let (fl_fast, fl_published) = (fast.update_with::<true>(&s), published.update_with::<false>(&s));
             assert_eq!(fl_fast, fl_published, "trial {trial}");
+            // f32 rounding of one step: inputs, state and result rounded to 6e-8 relative.
             for k in 0..4 {
-                assert!((fast.q[k] - published.q[k]).abs() < 1e-12, "trial {trial}: {:?} vs {:?}", fast.q, published.q);
+                worst = worst.max((fast.q[k] - published.q[k]).abs());
+                assert!((fast.q[k] - published.q[k]).abs() < 2e-6, "trial {trial}: {:?} vs {:?}", fast.q, published.q);
             }
             for k in 0..3 {
-                assert!((fast.bias_rad_s[k] - published.bias_rad_s[k]).abs() < 1e-12, "trial {trial}");
+                assert!((fast.bias_rad_s[k] - published.bias_rad_s[k]).abs() < 1e-7, "trial {trial}");
             }
             compared += 1;
         }
         assert_eq!(compared, 20_000);
+        assert!(worst > 1e-9, "the fast step is f32: {worst:e} cannot be this small");
     }
 
     #[test]
     fn fast_step_follows_the_published_equations_over_a_recording() {
-        // A long tumbling run with noise: both forms stay together (the filter is contractive,
-        // so rounding differences do not grow).
+        // A long tumbling run with noise: both forms stay together.
         for (use_magnetometer, legacy, zeta) in
             [(true, false, 0.0), (false, false, 0.0), (true, true, 0.0), (true, false, 0.02)]
         {
@@ -658,13 +674,9 @@ mod tests {
                     s.mag_ut[k] += rng.range(-3.0, 3.0);
                 }
                 assert_eq!(fast.update_with::<true>(&s), published.update_with::<false>(&s));
+                // The filter is contractive, so f32 rounding differences do not add up.
                 for k in 0..4 {
-                    assert!(
-                        (fast.q[k] - published.q[k]).abs() < 1e-12,
-                        "sample {i}: {:?} vs {:?}",
-                        fast.q,
-                        published.q
-                    );
+                    assert!((fast.q[k] - published.q[k]).abs() < 2e-5, "sample {i}: {:?} vs {:?}", fast.q, published.q);
                 }
             }
         }

@@ -80,7 +80,8 @@ mod tests {
 
     #[test]
     fn finds_the_minimum_of_a_separable_bowl_and_remembers_evaluations() {
-        let axes = [Axis { key: "a", values: vec![1.0, 2.0, 3.0, 4.0] }, Axis { key: "b", values: vec![0.1, 0.2, 0.3] }];
+        let axes =
+            [Axis { key: "a", values: vec![1.0, 2.0, 3.0, 4.0] }, Axis { key: "b", values: vec![0.1, 0.2, 0.3] }];
         let mut calls = 0;
         let r = coordinate_search(&axes, &[0, 0], 5, |text| {
             calls += 1;
