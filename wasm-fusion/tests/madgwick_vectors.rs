@@ -177,6 +177,7 @@ fn the_f32_filter_follows_the_vectors_as_closely_as_the_firmware_must() {
     );
     let mut worst = 0.0f64;
     for (name, v) in cases() {
+        let mut worst_case = 0.0f64;
         let mut f = Madgwick::new(MadgwickSettings::default());
         for (k, st) in v["steps"].as_array().unwrap().iter().enumerate() {
             let v3 = |x: &Value| [0, 1, 2].map(|i| x[i].as_f64().unwrap());
@@ -194,9 +195,11 @@ fn the_f32_filter_follows_the_vectors_as_closely_as_the_firmware_must() {
             for (i, (a, b)) in [q.w, q.i, q.j, q.k].iter().zip(&want).enumerate() {
                 let e = (sign * a - b).abs();
                 worst = worst.max(e);
+                worst_case = worst_case.max(e);
                 assert!(e <= 5e-5, "{name} step {k}: q[{i}] = {a}, reference {b}");
             }
         }
+        eprintln!("{name}: largest difference of the f32 filter {worst_case:.2e}");
     }
     assert!(worst > 0.0, "the default filter is the f32 form, so it cannot equal the f64 reference exactly");
     eprintln!("largest difference of the f32 filter from the f64 vectors: {worst:.2e}");

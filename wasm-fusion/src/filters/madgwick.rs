@@ -196,17 +196,22 @@ impl Madgwick {
     ///   2(q₀q₁ + q₂q₃), 1 − 2q₁² − 2q₂²)`) and each row of `J_bᵀ` as `bx·Uᵢ + Wᵢ` (eq. 30, `Wᵢ`
     ///   holds the `bz` terms). Then `sᵢ = gᵢ + bx²(Uᵢ·A) + (Wᵢ·E) + bx(Uᵢ·E + Wᵢ·A)`, i.e.
     ///   `s = P + bx·Q` with `P = g + W·E + bx²·(U·A)` and `Q = U·E + W·A`. `bx² = hx² + hy²`
-    ///   (times the reference scale²) is known before the square root, so `P`, `Q`, `|P|²`,
-    ///   `|Q|²` and `P·Q` are computed while `√` runs, and
-    ///   `|s|² = |P|² + bx²|Q|² + 2bx(P·Q)` is one multiply-add after `bx`.
+    ///   (times the reference scale²) is known before the square root, so `P` and `Q` are
+    ///   computed while `√` runs, and `s` is one multiply-add per component after `bx`. (`|s|²`
+    ///   expanded as `|P|² + bx²|Q|² + 2bx(P·Q)` would be one more multiply-add only, but near
+    ///   convergence `s` is a small difference of O(1) terms and in f32 the expansion loses it: the
+    ///   effective gain strayed, 3.6e-5 from the f64 test vectors instead of 7.5e-7. So `|s|²`
+    ///   and `a·s` are dot products of `s` itself.)
     /// * **Final norm from the gradient's.** With `a = q + q̇_ω dt` (depends on `q` and `ω` only),
     ///   the published update is `q' = a − β dt s/r`, `r = |s|`. Scaled by `r > 0`:
     ///   `q'·r = a·r − β dt·s` and `|q'·r|² = r²(|a|² + β²dt²) − 2 β dt·r (a·s)`, with
-    ///   `a·s = a·P + bx (a·Q)`. So the new orientation `(a·r − β dt s)/|q'·r|` needs, after `r`,
+    ///   `a·s` known. So the new orientation `(a·r − β dt s)/|q'·r|` needs, after `r`,
     ///   one multiply-add, one `√` and one division: no 4-term dot product of the updated
     ///   quaternion, and no separate `1/r`.
     ///
-    /// The thresholds are those of the published form: `|s|² > 1e-30` for a usable gradient,
+    /// The thresholds: `|s|² > 1e-12` for a usable gradient (the published form's `1e-30` is
+    /// f64 rounding; in f32 a gradient below about 10 ulp of its O(1) terms is rounding noise,
+    /// and normalised it would turn the filter by β·dt in a random direction at the fixed point),
     /// `|q'|² = |q'·r|²/r² > 1e-30` for a usable update.
     ///
     /// **f32 arithmetic**, as the module itself runs the filter (firmware/src/app/madgwick.c),
@@ -241,8 +246,8 @@ impl Madgwick {
         let g2 = -2.0 * q0 * fg0 + 2.0 * q3 * fg1 - 4.0 * q2 * fg2;
         let g3 = 2.0 * q1 * fg0 + 2.0 * q2 * fg1;
         // s = P + bx·Q; IMU-only: P = g, bx = 0.
-        let (p, qv, bx, bx2) = match mag {
-            None => ([g0, g1, g2, g3], [0.0; 4], 0.0, 0.0),
+        let (p, qv, bx) = match mag {
+            None => ([g0, g1, g2, g3], [0.0; 4], 0.0),
             Some(m) => {
                 let mn = inv_norm_f32(m);
                 let (mx, my, mz) = (m[0] * mn, m[1] * mn, m[2] * mn);
@@ -295,17 +300,19 @@ impl Madgwick {
                 let gg = [g0, g1, g2, g3];
                 let p: [f32; 4] = std::array::from_fn(|i| gg[i] + bz2 * w_e[i] + bx2_2 * u_a[i]);
                 let qv: [f32; 4] = std::array::from_fn(|i| 2.0 * u_e[i] + bz2 * w_a[i]);
-                (p, qv, bx, bx2)
+                (p, qv, bx)
             }
         };
         let dot4 = |x: [f32; 4], y: [f32; 4]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3];
-        // (Grouped so that only one multiply-add follows each square root.)
-        let s2 = (dot4(p, p) + bx2 * dot4(qv, qv)) + bx * (2.0 * dot4(p, qv));
-        if !(s2 > 1e-30 && s2.is_finite()) {
+        // |s|² and a·s from s itself, not expanded in bx (see above: f32 loses the expansion).
+        let s: [f32; 4] = std::array::from_fn(|i| p[i] + bx * qv[i]);
+        let s2 = dot4(s, s);
+        // A gradient below f32 rounding of its O(1) terms (|s| ≲ 10 ulp) has no direction: the
+        // f32 counterpart of the published form's |s|² > 1e-30 in f64.
+        if !(s2 > F32_MIN_GRADIENT2 && s2.is_finite()) {
             return StepF32 { q: normalised_f32(a, a2), s_unit: None };
         }
-        let s: [f32; 4] = std::array::from_fn(|i| p[i] + bx * qv[i]);
-        let a_s = dot4(a, p) + bx * dot4(a, qv);
+        let a_s = dot4(a, s);
         let bdt = self.settings.beta as f32 * dt;
         let r = s2.sqrt();
         let d2 = s2 * (a2 + bdt * bdt) - r * (2.0 * bdt * a_s);
@@ -330,6 +337,9 @@ struct Step {
     /// when the bias drift compensation needs it).
     s_unit: Option<[f64; 4]>,
 }
+
+/// Smallest usable `|s|²` of the f32 step (|s| > 1e-6, about 10 f32 ulp of 1).
+const F32_MIN_GRADIENT2: f32 = 1e-12;
 
 /// One step of the f32 form.
 struct StepF32 {
@@ -538,7 +548,8 @@ mod tests {
             let mut f = Madgwick::new(MadgwickSettings { legacy_half_field_reference: legacy, ..Default::default() });
             f.update(&static_sample(0.0, &truth));
             f.update(&static_sample(0.01, &truth));
-            assert!(angle_between(&f.orientation(), &truth) < 1e-7);
+            // (f32: a unit quaternion is held to about 6e-8 per component.)
+            assert!(angle_between(&f.orientation(), &truth) < 1e-6);
         }
     }
 
