@@ -14,9 +14,9 @@
 //! unit magnitude). `legacy_half_field_reference = true` reproduces the C code for comparison.
 
 use super::params::Params;
-use super::sample_guard::{SampleGuard, DEFAULT_MAX_GAP_S};
-use super::{flags, BiasEstimate, MargSample, OrientationFilter};
-use crate::orientation::{orientation_from_acc, orientation_from_acc_mag, EarthFrame, Orientation};
+use super::sample_guard::{is_usable, SampleGuard, DEFAULT_MAX_GAP_S};
+use super::{flags, run_streaming, BatchOutput, BiasEstimate, MargSample, OrientationFilter, SampleSeries};
+use crate::orientation::{change_earth_frame, orientation_from_acc, orientation_from_acc_mag, EarthFrame, Orientation};
 
 /// Settings of the Madgwick filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,6 +33,10 @@ pub struct MadgwickSettings {
     pub legacy_half_field_reference: bool,
     /// Longest time step integrated, s; longer steps are held as gaps.
     pub max_gap_s: f64,
+    /// Run the published equations as written, in f64 (`Madgwick::step_published`), instead of
+    /// the rearranged f32 step the filter otherwise runs: the reference the f32 form and the
+    /// firmware's port are checked against (about half the speed).
+    pub published_f64: bool,
 }
 
 impl Default for MadgwickSettings {
@@ -43,6 +47,7 @@ impl Default for MadgwickSettings {
             use_magnetometer: true,
             legacy_half_field_reference: false,
             max_gap_s: DEFAULT_MAX_GAP_S,
+            published_f64: false,
         }
     }
 }
@@ -57,6 +62,7 @@ impl MadgwickSettings {
             use_magnetometer,
             legacy_half_field_reference: p.get_bool("legacy_half_field_reference", d.legacy_half_field_reference),
             max_gap_s: p.get("max_gap_s", d.max_gap_s),
+            published_f64: p.get_bool("published_f64", d.published_f64),
         }
     }
 }
@@ -182,27 +188,38 @@ impl Madgwick {
 
     /// The same step as [`Madgwick::step_published`], rearranged so that fewer operations lie on
     /// the chain from one sample's `q` to the next (that chain, not the operation count, sets
-    /// the speed). Exact in exact arithmetic; rounding differs at the 1e-16 level.
+    /// the speed). Exact in exact arithmetic; evaluated in f32 (below), so it differs from the f64
+    /// published form by f32 rounding (a few 1e-7 per step).
     ///
     /// * **Gradient as a polynomial in `bx`.** Write `f_b = bx·A + E` with `E = bz·B − m` (eq. 29:
     ///   `A = (1 − 2q₂² − 2q₃², 2(q₁q₂ − q₀q₃), 2(q₀q₂ + q₁q₃))`, `B = (2(q₁q₃ − q₀q₂),
     ///   2(q₀q₁ + q₂q₃), 1 − 2q₁² − 2q₂²)`) and each row of `J_bᵀ` as `bx·Uᵢ + Wᵢ` (eq. 30, `Wᵢ`
     ///   holds the `bz` terms). Then `sᵢ = gᵢ + bx²(Uᵢ·A) + (Wᵢ·E) + bx(Uᵢ·E + Wᵢ·A)`, i.e.
     ///   `s = P + bx·Q` with `P = g + W·E + bx²·(U·A)` and `Q = U·E + W·A`. `bx² = hx² + hy²`
-    ///   (times the reference scale²) is known before the square root, so `P`, `Q`, `|P|²`,
-    ///   `|Q|²` and `P·Q` are computed while `√` runs, and
-    ///   `|s|² = |P|² + bx²|Q|² + 2bx(P·Q)` is one multiply-add after `bx`.
+    ///   (times the reference scale²) is known before the square root, so `P` and `Q` are
+    ///   computed while `√` runs, and `s` is one multiply-add per component after `bx`. (`|s|²`
+    ///   expanded as `|P|² + bx²|Q|² + 2bx(P·Q)` would be one more multiply-add only, but near
+    ///   convergence `s` is a small difference of O(1) terms and in f32 the expansion loses it: the
+    ///   effective gain strayed, 3.6e-5 from the f64 test vectors instead of 7.5e-7. So `|s|²`
+    ///   and `a·s` are dot products of `s` itself.)
     /// * **Final norm from the gradient's.** With `a = q + q̇_ω dt` (depends on `q` and `ω` only),
     ///   the published update is `q' = a − β dt s/r`, `r = |s|`. Scaled by `r > 0`:
     ///   `q'·r = a·r − β dt·s` and `|q'·r|² = r²(|a|² + β²dt²) − 2 β dt·r (a·s)`, with
-    ///   `a·s = a·P + bx (a·Q)`. So the new orientation `(a·r − β dt s)/|q'·r|` needs, after `r`,
+    ///   `a·s` known. So the new orientation `(a·r − β dt s)/|q'·r|` needs, after `r`,
     ///   one multiply-add, one `√` and one division: no 4-term dot product of the updated
     ///   quaternion, and no separate `1/r`.
     ///
-    /// The thresholds are those of the published form: `|s|² > 1e-30` for a usable gradient,
+    /// The thresholds: `|s|² > 1e-12` for a usable gradient (the published form's `1e-30` is
+    /// f64 rounding; in f32 a gradient below about 10 ulp of its O(1) terms is rounding noise,
+    /// and normalised it would turn the filter by β·dt in a random direction at the fixed point),
     /// `|q'|² = |q'·r|²/r² > 1e-30` for a usable update.
+    ///
+    /// **f32 arithmetic**, as the module itself runs the filter (firmware/src/app/madgwick.c),
+    /// with exact square roots and divisions (no approximate reciprocal square root). The BROAD
+    /// results stay within 0.02° of the f64 published form on every trial
+    /// (`tests/madgwick_reference.rs`); the tests here compare single steps and long runs.
     #[inline(always)]
-    fn step_fast(&self, q: [f64; 4], g: [f64; 3], acc: Option<[f64; 3]>, mag: Option<[f64; 3]>, dt: f64) -> Step {
+    fn step_fast(&self, q: [f32; 4], g: [f32; 3], acc: Option<[f32; 3]>, mag: Option<[f32; 3]>, dt: f32) -> StepF32 {
         let [q0, q1, q2, q3] = q;
         let [gx, gy, gz] = g;
         // a = q + q̇_ω dt, q̇_ω = ½ q ⊗ [0 ω] (eq. 11).
@@ -216,9 +233,9 @@ impl Madgwick {
         ];
         let a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + a[3] * a[3];
         let Some(acc) = acc else {
-            return Step { q: normalised(a, a2), s_unit: None };
+            return StepF32 { q: normalised_f32(a, a2), s_unit: None };
         };
-        let an = inv_norm(acc);
+        let an = inv_norm_f32(acc);
         let (ax, ay, az) = (acc[0] * an, acc[1] * an, acc[2] * an);
         // Gravity part, as in the published form (eqs. 25–26).
         let fg0 = 2.0 * (q1 * q3 - q0 * q2) - ax;
@@ -229,10 +246,10 @@ impl Madgwick {
         let g2 = -2.0 * q0 * fg0 + 2.0 * q3 * fg1 - 4.0 * q2 * fg2;
         let g3 = 2.0 * q1 * fg0 + 2.0 * q2 * fg1;
         // s = P + bx·Q; IMU-only: P = g, bx = 0.
-        let (p, qv, bx, bx2) = match mag {
-            None => ([g0, g1, g2, g3], [0.0; 4], 0.0, 0.0),
+        let (p, qv, bx) = match mag {
+            None => ([g0, g1, g2, g3], [0.0; 4], 0.0),
             Some(m) => {
-                let mn = inv_norm(m);
+                let mn = inv_norm_f32(m);
                 let (mx, my, mz) = (m[0] * mn, m[1] * mn, m[2] * mn);
                 // h = q ⊗ m ⊗ q* (eq. 45) and b = [bx 0 bz] (eq. 46), with the reference scale
                 // applied to m (off the chain from q) rather than to h.
@@ -262,7 +279,7 @@ impl Madgwick {
                 // Ũ = [0 −q₃ q₂; 0 q₂ q₃; −2q₂ q₁ q₀; −2q₃ −q₀ q₁],
                 // W̃ = [−q₂ q₁ 0; q₃ q₀ −2q₁; −q₀ q₃ −2q₂; q₁ q₂ 0].
                 // P = g + 2bz(W̃·E) + 2bx²(Ũ·A), Q = 2(Ũ·E) + 2bz(W̃·A).
-                let ua = |x: [f64; 3]| {
+                let ua = |x: [f32; 3]| {
                     [
                         -q3 * x[1] + q2 * x[2],
                         q2 * x[1] + q3 * x[2],
@@ -270,7 +287,7 @@ impl Madgwick {
                         -2.0 * q3 * x[0] - q0 * x[1] + q1 * x[2],
                     ]
                 };
-                let wa = |x: [f64; 3]| {
+                let wa = |x: [f32; 3]| {
                     [
                         -q2 * x[0] + q1 * x[1],
                         q3 * x[0] + q0 * x[1] - 2.0 * q1 * x[2],
@@ -281,20 +298,22 @@ impl Madgwick {
                 let (u_a, u_e, w_a, w_e) = (ua(aa), ua(e), wa(aa), wa(e));
                 let (bz2, bx2_2) = (2.0 * bz, 2.0 * bx2);
                 let gg = [g0, g1, g2, g3];
-                let p: [f64; 4] = std::array::from_fn(|i| gg[i] + bz2 * w_e[i] + bx2_2 * u_a[i]);
-                let qv: [f64; 4] = std::array::from_fn(|i| 2.0 * u_e[i] + bz2 * w_a[i]);
-                (p, qv, bx, bx2)
+                let p: [f32; 4] = std::array::from_fn(|i| gg[i] + bz2 * w_e[i] + bx2_2 * u_a[i]);
+                let qv: [f32; 4] = std::array::from_fn(|i| 2.0 * u_e[i] + bz2 * w_a[i]);
+                (p, qv, bx)
             }
         };
-        let dot4 = |x: [f64; 4], y: [f64; 4]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3];
-        // (Grouped so that only one multiply-add follows each square root.)
-        let s2 = (dot4(p, p) + bx2 * dot4(qv, qv)) + bx * (2.0 * dot4(p, qv));
-        if !(s2 > 1e-30 && s2.is_finite()) {
-            return Step { q: normalised(a, a2), s_unit: None };
+        let dot4 = |x: [f32; 4], y: [f32; 4]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3];
+        // |s|² and a·s from s itself, not expanded in bx (see above: f32 loses the expansion).
+        let s: [f32; 4] = std::array::from_fn(|i| p[i] + bx * qv[i]);
+        let s2 = dot4(s, s);
+        // A gradient below f32 rounding of its O(1) terms (|s| ≲ 10 ulp) has no direction: the
+        // f32 counterpart of the published form's |s|² > 1e-30 in f64.
+        if !(s2 > F32_MIN_GRADIENT2 && s2.is_finite()) {
+            return StepF32 { q: normalised_f32(a, a2), s_unit: None };
         }
-        let s: [f64; 4] = std::array::from_fn(|i| p[i] + bx * qv[i]);
-        let a_s = dot4(a, p) + bx * dot4(a, qv);
-        let bdt = self.settings.beta * dt;
+        let a_s = dot4(a, s);
+        let bdt = self.settings.beta as f32 * dt;
         let r = s2.sqrt();
         let d2 = s2 * (a2 + bdt * bdt) - r * (2.0 * bdt * a_s);
         let q = (d2.is_finite() && d2 > 1e-30 * s2).then(|| {
@@ -306,7 +325,7 @@ impl Madgwick {
             let n = 1.0 / r;
             s.map(|v| v * n)
         });
-        Step { q, s_unit }
+        StepF32 { q, s_unit }
     }
 }
 
@@ -319,13 +338,27 @@ struct Step {
     s_unit: Option<[f64; 4]>,
 }
 
-/// `v / |v|` given `|v|²`, or `None` when that is not usable (the published form's test).
+/// Smallest usable `|s|²` of the f32 step (|s| > 1e-6, about 10 f32 ulp of 1).
+const F32_MIN_GRADIENT2: f32 = 1e-12;
+
+/// One step of the f32 form.
+struct StepF32 {
+    q: Option<[f32; 4]>,
+    s_unit: Option<[f32; 4]>,
+}
+
+/// `v / |v|` given `|v|²`, or `None` when that is not usable (f32).
 #[inline(always)]
-fn normalised(v: [f64; 4], norm2: f64) -> Option<[f64; 4]> {
+fn normalised_f32(v: [f32; 4], norm2: f32) -> Option<[f32; 4]> {
     (norm2.is_finite() && norm2 > 1e-30).then(|| {
         let n = 1.0 / norm2.sqrt();
         v.map(|x| x * n)
     })
+}
+
+#[inline(always)]
+fn inv_norm_f32(v: [f32; 3]) -> f32 {
+    1.0 / (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
 #[inline(always)]
@@ -354,7 +387,9 @@ impl Madgwick {
         let q = self.q;
         let g = [gyr[0] - self.bias_rad_s[0], gyr[1] - self.bias_rad_s[1], gyr[2] - self.bias_rad_s[2]];
         let step = if FAST {
-            self.step_fast(q, g, c.acc_m_s2, mag, dt)
+            let f32v = |v: [f64; 3]| v.map(|x| x as f32);
+            let s = self.step_fast(q.map(|x| x as f32), f32v(g), c.acc_m_s2.map(f32v), mag.map(f32v), dt as f32);
+            Step { q: s.q.map(|q| q.map(f64::from)), s_unit: s.s_unit.map(|s| s.map(f64::from)) }
         } else {
             self.step_published(q, g, c.acc_m_s2, mag, dt)
         };
@@ -382,12 +417,58 @@ impl Madgwick {
     }
 }
 
+impl Madgwick {
+    /// A whole recording in one loop, the batch API's path ([`super::registry::run_batch`]):
+    /// the same filter as [`OrientationFilter::update`] per sample, with the ordinary sample
+    /// (started, a regular time step, every vector usable, no bias drift compensation) read
+    /// straight from the f32 arrays and stepped in f32 with the orientation held in f32
+    /// registers; any other sample goes through `update`. The output is in `frame`.
+    pub fn run_batch(&mut self, series: &SampleSeries, frame: EarthFrame) -> BatchOutput {
+        if self.settings.published_f64 {
+            return run_streaming(self, series, frame);
+        }
+        let n = series.len();
+        let mut out = BatchOutput::with_capacity(n);
+        let to_frame = change_earth_frame(&Orientation::identity(), EarthFrame::Nwu, frame);
+        let has_mag = self.settings.use_magnetometer && !series.mag_ut.is_empty();
+        let mag_unused = if has_mag { 0 } else { flags::MAG_UNUSED };
+        let v3 = |a: &[f32], i: usize| [a[3 * i], a[3 * i + 1], a[3 * i + 2]];
+        let wide = |v: [f32; 3]| v.map(f64::from);
+        for i in 0..n {
+            let (acc, gyr) = (v3(series.acc_m_s2, i), v3(series.gyr_rad_s, i));
+            let mag = has_mag.then(|| v3(series.mag_ut, i));
+            let ordinary = self.initialised
+                && self.settings.zeta == 0.0
+                && gyr.iter().all(|v| v.is_finite())
+                && is_usable(wide(acc))
+                && mag.is_none_or(|m| is_usable(wide(m)));
+            let dt = if ordinary { self.guard.ordinary_step_s(series.t_s[i]) } else { None };
+            let f = match dt {
+                Some(dt) => {
+                    let q = self.q.map(|x| x as f32);
+                    if let Some(q) = self.step_fast(q, gyr, Some(acc), mag, dt as f32).q {
+                        self.q = q.map(f64::from);
+                    }
+                    mag_unused
+                }
+                None => self.update(&series.sample(i)),
+            };
+            out.push(&(to_frame * self.orientation()), f);
+        }
+        out
+    }
+}
+
 impl OrientationFilter for Madgwick {
     // Not inlined into the batch loop: inlined, the MARG step ran slower (8.5–9.0 against 11–12.5 M
     // samples/s, best of 3 s runs side by side; the cause was not analysed).
     #[inline(never)]
     fn update(&mut self, sample: &MargSample) -> u16 {
-        self.update_with::<true>(sample)
+        if self.settings.published_f64 {
+            self.update_with::<false>(sample)
+        } else {
+            self.update_with::<true>(sample)
+        }
     }
 
     fn orientation(&self) -> Orientation {
@@ -467,7 +548,8 @@ mod tests {
             let mut f = Madgwick::new(MadgwickSettings { legacy_half_field_reference: legacy, ..Default::default() });
             f.update(&static_sample(0.0, &truth));
             f.update(&static_sample(0.01, &truth));
-            assert!(angle_between(&f.orientation(), &truth) < 1e-7);
+            // (f32: a unit quaternion is held to about 6e-8 per component.)
+            assert!(angle_between(&f.orientation(), &truth) < 1e-6);
         }
     }
 
@@ -535,7 +617,7 @@ mod tests {
         // Random states and samples, every variant: MARG, IMU-only, the legacy half-field
         // reference, bias drift compensation, missing accelerometer or magnetometer samples.
         let mut rng = Lcg(0x5eed);
-        let mut compared = 0;
+        let (mut compared, mut worst) = (0, 0.0f64);
         for trial in 0..20_000 {
             let settings = MadgwickSettings {
                 beta: rng.range(0.01, 2.0),
@@ -562,21 +644,23 @@ mod tests {
             let (mut fast, mut published) = (f.clone(), f.clone());
             let (fl_fast, fl_published) = (fast.update_with::<true>(&s), published.update_with::<false>(&s));
             assert_eq!(fl_fast, fl_published, "trial {trial}");
+            // f32 rounding of one step: inputs, state and result rounded to 6e-8 relative.
             for k in 0..4 {
-                assert!((fast.q[k] - published.q[k]).abs() < 1e-12, "trial {trial}: {:?} vs {:?}", fast.q, published.q);
+                worst = worst.max((fast.q[k] - published.q[k]).abs());
+                assert!((fast.q[k] - published.q[k]).abs() < 2e-6, "trial {trial}: {:?} vs {:?}", fast.q, published.q);
             }
             for k in 0..3 {
-                assert!((fast.bias_rad_s[k] - published.bias_rad_s[k]).abs() < 1e-12, "trial {trial}");
+                assert!((fast.bias_rad_s[k] - published.bias_rad_s[k]).abs() < 1e-7, "trial {trial}");
             }
             compared += 1;
         }
         assert_eq!(compared, 20_000);
+        assert!(worst > 1e-9, "the fast step is f32: {worst:e} cannot be this small");
     }
 
     #[test]
     fn fast_step_follows_the_published_equations_over_a_recording() {
-        // A long tumbling run with noise: both forms stay together (the filter is contractive,
-        // so rounding differences do not grow).
+        // A long tumbling run with noise: both forms stay together.
         for (use_magnetometer, legacy, zeta) in
             [(true, false, 0.0), (false, false, 0.0), (true, true, 0.0), (true, false, 0.02)]
         {
@@ -601,13 +685,9 @@ mod tests {
                     s.mag_ut[k] += rng.range(-3.0, 3.0);
                 }
                 assert_eq!(fast.update_with::<true>(&s), published.update_with::<false>(&s));
+                // The filter is contractive, so f32 rounding differences do not add up.
                 for k in 0..4 {
-                    assert!(
-                        (fast.q[k] - published.q[k]).abs() < 1e-12,
-                        "sample {i}: {:?} vs {:?}",
-                        fast.q,
-                        published.q
-                    );
+                    assert!((fast.q[k] - published.q[k]).abs() < 2e-5, "sample {i}: {:?} vs {:?}", fast.q, published.q);
                 }
             }
         }
