@@ -101,8 +101,12 @@ describe('live view with the firmware in QEMU', () => {
   it('connects to the virtual module, shows its info, streams and turns the board', async () => {
     const { page } = app;
     await page.click('#tab-live');
-    await page.fill('#virtual-url', bridge.url);
-    await page.click('#connect-virtual');
+    // A retry after a failure finds its link already made: connect once (a second link to the same
+    // module would make the gap test's recording two files).
+    if ((await page.getAttribute('body', 'data-live')) !== 'connected') {
+      await page.fill('#virtual-url', bridge.url);
+      await page.click('#connect-virtual');
+    }
     await page.waitForSelector('body[data-live=connected]');
     await expect.poll(async () => await page.textContent('#live-device'), { timeout: 30_000 }).toContain('simulated sensor');
     await expect.poll(async () => Number(await page.getAttribute('body', 'data-live-samples')), { timeout: 30_000 }).toBeGreaterThan(300);
@@ -136,7 +140,7 @@ describe('live view with the firmware in QEMU', () => {
     await page.waitForSelector('body[data-tab=recording][data-state=playing]', { timeout: 30_000 });
     const summary = (await page.textContent('#summary'))!;
     expect(summary).toMatch(/module log/);
-    expect(summary).toMatch(/simulated|firmware\s*0\.1\.0/);
+    expect(summary).toMatch(/firmware\s*\d+\.\d+\.\d+, serial 51454d55/); // the QEMU module's DEVICE_INFO
     const samples = Number(/samples\s*([\d,]+)/.exec(summary)![1].replace(/,/g, ''));
     // ≈ 2.5 s at the module's rate; QEMU starved of CPU (this machine's other jobs) samples less
     // often, so the bound is loose: that no frame is missing inside the file is what counts.
