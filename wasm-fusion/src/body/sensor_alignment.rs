@@ -71,6 +71,14 @@ pub fn align_static(sensor_to_earth_ref: &Orientation, body_to_earth: &Orientati
     }
 }
 
+/// The part of a sensor-frame axis square to the vertical of the reference pose; `None` when the
+/// axis is (nearly) vertical, so it cannot fix a heading.
+fn horizontal_part(sensor_to_earth_ref: &Orientation, axis_sensor: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let up_sensor = sensor_to_earth_ref.inverse() * Vector3::z();
+    let horizontal = axis_sensor - up_sensor * axis_sensor.dot(&up_sensor);
+    (horizontal.norm() >= 0.5 * axis_sensor.norm()).then_some(horizontal)
+}
+
 /// Alignment from the reference pose and the segment's flexion axis measured in the sensor
 /// frame (either sign: the one closer to the static estimate's z axis is taken). `None` when the
 /// axis is (nearly) vertical in the reference pose, so it cannot fix a heading.
@@ -79,11 +87,7 @@ pub fn align_with_axis(
     body_to_earth: &Orientation,
     axis_sensor: &Vector3<f64>,
 ) -> Option<SegmentAlignment> {
-    let y = sensor_to_earth_ref.inverse() * Vector3::z();
-    let z = axis_sensor - y * axis_sensor.dot(&y);
-    if z.norm() < 0.5 * axis_sensor.norm() {
-        return None;
-    }
+    let z = horizontal_part(sensor_to_earth_ref, axis_sensor)?;
     let static_z = align_static(sensor_to_earth_ref, body_to_earth).segment_to_sensor * Vector3::z();
     let signed = if z.dot(&static_z) < 0.0 { -axis_sensor } else { *axis_sensor };
     align_with_signed_axis(sensor_to_earth_ref, body_to_earth, &signed)
@@ -98,11 +102,7 @@ pub fn align_with_signed_axis(
     axis_sensor: &Vector3<f64>,
 ) -> Option<SegmentAlignment> {
     let y = sensor_to_earth_ref.inverse() * Vector3::z();
-    let z = axis_sensor - y * axis_sensor.dot(&y);
-    if z.norm() < 0.5 * axis_sensor.norm() {
-        return None;
-    }
-    let z = z.normalize();
+    let z = horizontal_part(sensor_to_earth_ref, axis_sensor)?.normalize();
     let x = y.cross(&z);
     let segment_to_sensor =
         UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])));
