@@ -48,6 +48,42 @@ describe('module track', () => {
     expect(track.length).toBe(12);
   });
 
+  it('keeps every sample, and gives the gait its module clock, when samples come late', () => {
+    const track = new ModuleTrack();
+    // 100 Hz reaching the page 10 ms after it was sampled, except 1.8 s of it that come in one
+    // burst at 4.8 s, up to 1.8 s late (a busy page): the page clock re-estimates the delay.
+    const received = (k: number) => (k >= 300 && k < 480 ? 4.8 + (k - 300) * 1e-5 : k * 0.01 + 0.01);
+    for (let k = 0; k < 600; k++) track.push(row(k * 0.01, k), 20 + received(k));
+    const w = track.window(-Infinity, Infinity);
+    expect(w.tS.length).toBe(600);
+    expect(Array.from(w.tS).every((t, k) => k === 0 || t > w.tS[k - 1])).toBe(true);
+    expect(Array.from(w.gyrRadS.filter((_, i) => i % 3 === 0))).toEqual(Array.from({ length: 600 }, (_, k) => k));
+    // The module's own spacing, on the page clock at the newest sample.
+    const g = track.moduleClockWindow(-Infinity);
+    expect(g.tS.length).toBe(600);
+    for (let k = 1; k < 600; k++) expect(g.tS[k] - g.tS[k - 1]).toBeCloseTo(0.01, 5);
+    expect(g.tS[599]).toBe(track.latestS);
+    expect(g.gyrRadS[3 * 599]).toBe(599);
+    // Arrival, not sampling, says whether a module is silent.
+    expect(track.lastReceivedS).toBeCloseTo(20 + received(599), 9);
+    // After a restart (the module's clock goes back) the gait window starts there.
+    for (let k = 0; k < 50; k++) track.push(row(k * 0.01, 1000 + k), 30 + k * 0.01);
+    const r = track.moduleClockWindow(-Infinity);
+    expect(r.tS.length).toBe(50);
+    expect(r.gyrRadS[0]).toBe(1000);
+  });
+
+  it('follows a module clock slower than the page clock', () => {
+    const track = new ModuleTrack();
+    // An emulated module on a busy machine: 40 % slow, 30 s of page time, 10 ms of link delay.
+    for (let k = 0; k < 3000; k++) track.push(row(k * 0.006), 1 + k * 0.01 + 0.01);
+    expect(track.latestS).toBeGreaterThan(1 + 29.99 + 0.01 - 0.5);
+    expect(track.latestS).toBeLessThanOrEqual(1 + 29.99 + 0.01 + 1e-6);
+    const g = track.moduleClockWindow(-Infinity);
+    expect(g.tS.length).toBe(3000);
+    for (let k = 1; k < g.tS.length; k++) expect(g.tS[k] - g.tS[k - 1]).toBeCloseTo(0.006, 5);
+  });
+
   it('keeps the last 90 s, gives windows, and windows join in time order', () => {
     const track = new ModuleTrack(1000);
     for (let k = 0; k < 1500; k++) track.push(row(k * 0.1, k), k * 0.1);

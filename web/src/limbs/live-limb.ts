@@ -341,7 +341,8 @@ export class LiveLimb {
    * keeps its last pose until samples come again. */
   private checkSilent(): void {
     const now = nowS();
-    const silent = this.tracks.findIndex((t) => now - t.latestS > SILENT_S);
+    // Silent: nothing reached the page for a while (samples that come late are not silence).
+    const silent = this.tracks.findIndex((t) => now - t.lastReceivedS > SILENT_S);
     const was = this.silentSegment;
     this.silentSegment = silent;
     if (silent >= 0 && silent !== was) {
@@ -388,7 +389,8 @@ export class LiveLimb {
     const foot = this.tracks[2];
     if (o.limb !== 'lower' || this.gaitInFlight || !foot.length || nowS() - this.lastGaitS < GAIT_EVERY_S) return;
     this.lastGaitS = nowS();
-    const window = foot.window(foot.latestS - GAIT_WINDOW_S, Infinity);
+    // On the module's own clock: the analysis takes the time stamps as they are.
+    const window = foot.moduleClockWindow(foot.latestS - GAIT_WINDOW_S);
     if (window.tS.length < 2) return;
     // Times in the table count from when the view started following the modules.
     for (let k = 0; k < window.tS.length; k++) window.tS[k] -= this.originS;

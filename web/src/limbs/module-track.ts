@@ -1,7 +1,9 @@
 // The recent samples of one live module on the page's clock, for the live limb view: each module
 // has its own time axis (its clock, from its first sample), so three modules on three links are
 // put on one axis — the time their samples reach the page, less the link's delay — before their
-// windows can be compared or handed to the limb analysis.
+// windows can be compared or handed to the limb analysis. Each sample keeps its module time too:
+// the gait analysis takes a module's own time stamps (the page-clock axis has the jumps of each
+// re-estimate of the link's delay, which a busy machine makes often).
 import { LiveRow } from '../live/live-messages';
 
 /** How much of the stream is kept (the longest window the view asks for, with margin). */
@@ -19,6 +21,8 @@ export interface TrackWindow {
 export class ModuleTrack {
   private capacity: number;
   private t: Float64Array;
+  /** Module time of each sample, s. */
+  private m: Float64Array;
   private q: Float32Array;
   private g: Float32Array;
   private a: Float32Array;
@@ -27,10 +31,12 @@ export class ModuleTrack {
   /** Page time minus module time, s: the smallest seen (the least-delayed sample). */
   private offsetS = NaN;
   private lastModuleS = -Infinity;
+  private receivedS = -Infinity;
 
   constructor(capacity = 200 * TRACK_KEEP_S) {
     this.capacity = capacity;
     this.t = new Float64Array(capacity);
+    this.m = new Float64Array(capacity);
     this.q = new Float32Array(4 * capacity);
     this.g = new Float32Array(3 * capacity);
     this.a = new Float32Array(3 * capacity);
@@ -45,6 +51,12 @@ export class ModuleTrack {
     return this.count ? this.t[this.index(this.count - 1)] : -Infinity;
   }
 
+  /** Page time at which the newest sample reached the page, s (−∞ when none has): a module
+   * whose samples come late is not silent. */
+  get lastReceivedS(): number {
+    return this.receivedS;
+  }
+
   /** The newest orientation, w x y z (undefined when empty). */
   latestQuat(): Float32Array | undefined {
     if (!this.count) return undefined;
@@ -56,19 +68,23 @@ export class ModuleTrack {
   push(row: ArrayLike<number>, receivedS: number): void {
     const moduleS = row[LiveRow.tS];
     const delay = receivedS - moduleS;
+    this.receivedS = receivedS;
+    if (moduleS === this.lastModuleS) return; // a repeated sample
     // A module that restarted, or a link that was away, starts a new epoch of its clock (the
     // live session continues its axis after a marked gap, which is not the time it was away).
     if (!Number.isFinite(this.offsetS) || moduleS < this.lastModuleS || delay - this.offsetS > 0.5) this.offsetS = delay;
     else this.offsetS = Math.min(this.offsetS, delay);
     this.lastModuleS = moduleS;
-    const tS = moduleS + this.offsetS;
-    if (this.count && tS <= this.latestS) return; // out of order after a re-estimate: drop
+    // A smaller delay after a re-estimate would put the sample before the newest: it follows
+    // that one instead (it is kept: the gait analysis needs every sample of the module's clock).
+    const tS = this.count ? Math.max(moduleS + this.offsetS, this.latestS + 1e-6) : moduleS + this.offsetS;
     if (this.count === this.capacity) {
       this.start = (this.start + 1) % this.capacity;
       this.count--;
     }
     const i = this.index(this.count++);
     this.t[i] = tS;
+    this.m[i] = moduleS;
     for (let k = 0; k < 4; k++) this.q[4 * i + k] = row[LiveRow.filterQuat + k];
     for (let k = 0; k < 3; k++) {
       this.g[3 * i + k] = row[LiveRow.gyr + k];
@@ -86,6 +102,7 @@ export class ModuleTrack {
     this.count = 0;
     this.offsetS = NaN;
     this.lastModuleS = -Infinity;
+    this.receivedS = -Infinity;
   }
 
   /** The samples with `fromS ≤ t < toS` (page clock), copied. */
@@ -108,6 +125,27 @@ export class ModuleTrack {
       out.gyrRadS.set(this.g.subarray(3 * i, 3 * i + 3), 3 * k);
       out.accMS2.set(this.a.subarray(3 * i, 3 * i + 3), 3 * k);
     }
+    return out;
+  }
+
+  /** The samples with `fromS ≤ t` (page clock) on the module's own clock, for the gait analysis:
+   * module times put on the page clock at the newest sample, from the module's last restart (its
+   * clock going back) on. A gap in them is a gap in the module's samples (a link away, the live
+   * session's marked gap at a restart). */
+  moduleClockWindow(fromS: number): TrackWindow {
+    const w = this.window(fromS, Infinity);
+    const n = w.tS.length;
+    if (!n) return w;
+    let a = 0;
+    for (let k = 0; k < n; k++) w.tS[k] = this.m[this.index(this.count - n + k)];
+    for (let k = 1; k < n; k++) if (w.tS[k] < w.tS[k - 1]) a = k;
+    const shift = this.latestS - w.tS[n - 1];
+    const out: TrackWindow = {
+      tS: w.tS.slice(a).map((t) => t + shift),
+      quatWxyz: w.quatWxyz.slice(4 * a),
+      gyrRadS: w.gyrRadS.slice(3 * a),
+      accMS2: w.accMS2.slice(3 * a),
+    };
     return out;
   }
 
