@@ -32,9 +32,12 @@ static void reboot(void *ctx) {
 
 static device_t device;
 #if FW_SIMULATED
+/* The main loop stopped for `us` as by a flash erase, interrupts served. It sleeps between the
+ * SysTicks: QEMU (-icount, sleep=off) then skips the idle time, so the 1 s erase costs
+ * milliseconds of real time instead of seconds (more on a loaded machine). */
 static void busy_wait_us(uint32_t us) {
     uint64_t end = time_us() + us;
-    while (before(end)) {}
+    while (before(end)) cpu_wfi();
 }
 
 static lsm9ds0_sim_t sim;

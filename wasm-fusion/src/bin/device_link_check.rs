@@ -94,15 +94,19 @@ mod link {
             }
             out
         }
-        fn reply_to(&mut self, seq: u8) -> Message {
-            // 20 s: save_calibration's 1 s erase takes ≈ 5 s of real time in QEMU.
-            self.wait_for(Duration::from_secs(20), |d| match d.message {
-                Message::Ack(a) => a.req_seq == seq,
-                Message::Nack(n) => n.reply.req_seq == seq,
-                _ => false,
+        /// The answer to request `seq` (ACK, NACK, STATUS, CALIBRATION, CAL_ACK), matched by the
+        /// request it names: never an unasked STATUS (one a second while streaming) or a stale
+        /// answer. None when nothing answers within `timeout`.
+        fn answer_to(&mut self, seq: u8, timeout: Duration) -> Option<Message> {
+            self.wait_for(timeout, |d| {
+                let r = d.message.reply();
+                r.is_answer() && r.req_seq == seq
             })
-            .unwrap_or_else(|| panic!("no ACK/NACK for request seq {seq}"))
-            .message
+            .map(|d| d.message)
+        }
+        fn reply_to(&mut self, seq: u8) -> Message {
+            self.answer_to(seq, Duration::from_secs(20))
+                .unwrap_or_else(|| fail(&format!("no answer to request seq {seq} within 20 s")))
         }
         fn expect_ack(&mut self, seq: u8, what: &str) {
             match self.reply_to(seq) {
@@ -186,8 +190,8 @@ mod link {
                 link.send_raw(&from_hex(step.get("send").and_then(Json::as_str).unwrap_or("")));
                 let mut answers = Vec::new();
                 let mut after_answers = Vec::new();
-                // Long enough for save_calibration: QEMU runs its 1 s flash-erase busy wait in ≈ 5 s
-                // (more on a loaded machine).
+                // Generous: save_calibration's 1 s flash erase costs little real time in QEMU
+                // (the image sleeps through it), but a loaded machine slows everything.
                 let end = Instant::now() + Duration::from_secs(20);
                 let mut extra_until = None;
                 loop {
@@ -431,21 +435,18 @@ mod link {
         oversize.push(0);
         link.send_raw(&oversize);
         let s = link.command(Command::GetStatus);
-        match link.wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Status(_))).map(|d| d.message) {
+        match link.answer_to(s, Duration::from_secs(10)) {
             Some(Message::Status(st)) => {
                 check(st.rx_errors >= 2, &format!("status counts the dropped frames: rx_errors = {}", st.rx_errors));
                 check(st.rate_hz == 50 && st.flags & 1 == 1, "status: 50 Hz, streaming");
             }
-            _ => fail(&format!("no STATUS for request {s}")),
+            m => fail(&format!("GET_STATUS after the oversize frame: {m:?}")),
         }
 
         // Calibration round trip.
         let cal = true_calibration([0.0; 3]);
-        link.send(Message::CalSet(cal));
-        match link
-            .wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::CalAck(_) | Message::Nack(_)))
-            .map(|d| d.message)
-        {
+        let s = link.send(Message::CalSet(cal));
+        match link.answer_to(s, Duration::from_secs(10)) {
             Some(Message::CalAck(a)) => check(a.crc == cal.crc && a.seq == cal.seq, "CAL_SET → CAL_ACK with its CRC"),
             m => fail(&format!("CAL_SET: {m:?}")),
         }
@@ -453,11 +454,8 @@ mod link {
         broken.crc ^= 1;
         let s = link.send(Message::CalSet(broken));
         link.expect_nack(s, nack_reason::BAD_CAL_CRC, "CAL_SET with a wrong coefficient CRC");
-        link.send(Message::CalGet);
-        match link
-            .wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Calibration { .. }))
-            .map(|d| d.message)
-        {
+        let s = link.send(Message::CalGet);
+        match link.answer_to(s, Duration::from_secs(10)) {
             Some(Message::Calibration { block: c, .. }) => {
                 check(
                     c.format == CAL_FORMAT
@@ -473,17 +471,42 @@ mod link {
 
         // Saved, the set survives a reset: the QEMU image's store is a flash model in RAM that
         // QEMU's reset and the start-up code leave alone (firmware/src/app/main.c).
-        let s = link.command(Command::SaveCalibration);
-        link.expect_ack(s, "save_calibration (the QEMU image's store is RAM)");
+        // Sent at once with it, more than the module's 512-byte receive ring while the save's
+        // flash erase stops its main loop: an oversize frame, then GET_STATUS. The USART holds
+        // the line (RTS) instead of dropping bytes, so both end where they should: one more
+        // damaged frame, and the GET_STATUS answered.
+        let asked = link.command(Command::GetStatus);
+        let errors_before = match link.answer_to(asked, Duration::from_secs(10)) {
+            Some(Message::Status(st)) => st.rx_errors,
+            m => fail(&format!("GET_STATUS before the save: {m:?}")),
+        };
+        let save = link.command(Command::SaveCalibration);
+        let save_sent = Instant::now();
+        let mut burst = vec![0x41u8; 3000];
+        burst.push(0);
+        link.send_raw(&burst);
+        let status = link.command(Command::GetStatus);
+        let what = "save_calibration (the QEMU image's store is RAM)";
+        match link.reply_to(save) {
+            Message::Ack(_) => println!("ok   {what}: ACK after {} ms of real time", save_sent.elapsed().as_millis()),
+            m => fail(&format!("{what}: expected ACK, got {m:?}")),
+        }
+        match link.answer_to(status, Duration::from_secs(10)) {
+            Some(Message::Status(st)) => check(
+                st.rx_errors == errors_before + 1,
+                &format!(
+                    "3 KB during the save's erase: GET_STATUS after it answered, rx_errors {errors_before} → {}",
+                    st.rx_errors
+                ),
+            ),
+            m => fail(&format!("GET_STATUS after 3 KB during the save's erase: {m:?}")),
+        }
         let s = link.command(Command::Reboot);
         link.expect_ack(s, "reboot");
         std::thread::sleep(Duration::from_millis(1500));
         link.flush();
-        link.send(Message::CalGet);
-        match link
-            .wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::Calibration { .. }))
-            .map(|d| d.message)
-        {
+        let s = link.send(Message::CalGet);
+        match link.answer_to(s, Duration::from_secs(10)) {
             Some(Message::Calibration { block: c, .. }) => {
                 check(
                     c.acc_x == cal.acc_x && c.mag_mr == cal.mag_mr && c.mag_mr0 == cal.mag_mr0 && c.crc_ok(),
@@ -512,9 +535,11 @@ mod link {
         let bad = still_error_deg(&mut link);
         check(bad > 5.0, &format!("with the injected error: {bad:.2}° from the truth (raw x mean {mean_x:.0} counts)"));
         let fix = true_calibration([-3300.0 * 0.061e-3, 0.0, 0.0]);
-        link.send(Message::CalSet(fix));
-        link.wait_for(Duration::from_secs(10), |d| matches!(d.message, Message::CalAck(_)))
-            .unwrap_or_else(|| fail("no CAL_ACK"));
+        let s = link.send(Message::CalSet(fix));
+        match link.answer_to(s, Duration::from_secs(10)) {
+            Some(Message::CalAck(_)) => {}
+            m => fail(&format!("CAL_SET of the compensating set: {m:?}")),
+        }
         link.samples(700);
         let fixed = still_error_deg(&mut link);
         check(fixed < 2.0, &format!("calibration compensating the error: {fixed:.2}° from the truth"));

@@ -774,9 +774,20 @@ static void run_handler(unsigned exc) {
     observe();
 }
 
+/* ICER is write-one-to-clear: what the firmware wrote there leaves ISER. */
+static void observe_nvic(void) {
+    for (unsigned i = 0; i < 8; i++) {
+        stm32_regfile.nvic_iser[i] &= ~stm32_regfile.nvic_icer[i];
+        stm32_regfile.nvic_icer[i] = 0;
+    }
+}
+
+static bool usart_irq_enabled(void) { return stm32_regfile.nvic_iser[IRQ_USART1 / 32] & (1u << (IRQ_USART1 % 32)); }
+
 static bool usart_irq(void) {
     const usart_t *u = &stm32_regfile.usart1;
-    if (!(stm32_regfile.nvic_iser[IRQ_USART1 / 32] & (1u << (IRQ_USART1 % 32)))) return false;
+    observe_nvic();
+    if (!usart_irq_enabled()) return false;
     return ((u->CR1 & USART_CR1_RXNEIE) && (u->SR & (USART_SR_RXNE | USART_SR_ORE))) ||
            ((u->CR1 & USART_CR1_TXEIE) && (u->SR & USART_SR_TXE));
 }
@@ -803,7 +814,10 @@ static bool dispatch(void) {
     if (usart_irq()) {
         run_handler(EXC_USART1);
         usart_t *u = &stm32_regfile.usart1;
-        if (u->SR & (USART_SR_RXNE | USART_SR_ORE)) { /* the handler read SR then DR */
+        observe_nvic();
+        /* The handler read SR then DR, unless it held its interrupt off to leave the byte in DR
+         * (its receive ring full). */
+        if (usart_irq_enabled() && (u->SR & (USART_SR_RXNE | USART_SR_ORE))) {
             u->SR &= ~(USART_SR_RXNE | USART_SR_ORE);
             if (u->DR >= 0x100) u->DR = USART_EMPTY;
         }

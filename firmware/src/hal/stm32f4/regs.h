@@ -182,6 +182,7 @@ typedef struct {
     REG icsr, aircr, cpacr, dbgmcu_apb1_fz;
     volatile vtor_t vtor;
     REG nvic_iser[8];
+    REG nvic_icer[8];
     volatile uint8_t nvic_ipr[N_IRQ];
     uint8_t uid[12];                    /* 0x1FFF7A10 */
     uint16_t vrefint_cal;               /* 0x1FFF7A2A */
@@ -211,6 +212,7 @@ __attribute__((noreturn)) void stm32_model_halt(void);
 #define SCB_VTOR stm32_regfile.vtor
 #define DBGMCU_APB1_FZ stm32_regfile.dbgmcu_apb1_fz
 #define NVIC_ISER stm32_regfile.nvic_iser
+#define NVIC_ICER stm32_regfile.nvic_icer
 #define NVIC_IPR stm32_regfile.nvic_ipr
 #define UID_BASE ((const volatile uint8_t *)stm32_regfile.uid)
 #define VREFINT_CAL (stm32_regfile.vrefint_cal)
@@ -245,6 +247,7 @@ static inline void cpu_isb(void) {}
 #define SCB_CPACR (*(REG *)0xE000ED88u)
 #define DBGMCU_APB1_FZ (*(REG *)0xE0042008u)
 #define NVIC_ISER ((REG *)0xE000E100u)
+#define NVIC_ICER ((REG *)0xE000E180u)
 #define NVIC_IPR ((volatile uint8_t *)0xE000E400u)
 /* 96-bit unique device id (§39.1) and the factory VREFINT reading at VDDA = 3.3 V (DS8626). */
 #define UID_BASE ((const volatile uint8_t *)0x1FFF7A10u)
@@ -271,6 +274,11 @@ static inline void nvic_enable(unsigned irq, uint8_t priority) {
     NVIC_IPR[irq] = priority;
     NVIC_ISER[irq / 32] = 1u << (irq % 32);
 }
+
+/* Hold an interrupt off and let it in again (write-one registers: no read-modify-write). A held
+ * interrupt stays pending and is taken once let in. */
+static inline void nvic_hold(unsigned irq) { NVIC_ICER[irq / 32] = 1u << (irq % 32); }
+static inline void nvic_release(unsigned irq) { NVIC_ISER[irq / 32] = 1u << (irq % 32); }
 
 /* Set two-bit fields (MODER, OSPEEDR, PUPDR) of the pins in `pins` to `value`. */
 static inline uint32_t gpio_field2(uint32_t reg, uint32_t pins, uint32_t value) {

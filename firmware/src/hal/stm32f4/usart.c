@@ -4,7 +4,8 @@
  * holds us off when its radio buffer fills, instead of dropping bytes unseen), PA12 = RTS (the
  * module's CTS: it holds off while our receive register is full). PA11 has a pull-down, so a
  * board without the line wired still sends.
- * The interrupt handler runs from SRAM, so reception goes on during a flash erase. */
+ * The interrupt handler runs from SRAM, so reception goes on during a flash erase; when the
+ * receive ring is full it holds the line off (RTS) instead of dropping bytes. */
 #include "hal.h"
 #include "regs.h"
 
@@ -13,6 +14,7 @@
 
 static volatile uint8_t tx_buf[TX_SIZE], rx_buf[RX_SIZE];
 static volatile uint32_t tx_head, tx_tail, rx_head, rx_tail;
+static volatile bool rx_held; /* the receive ring was full: the interrupt is held off */
 /* QEMU 7.2's USART model raises only the RXNE interrupt, not TXE: there the main loop moves
  * the bytes (usart1_service) and the TX interrupt stays off. */
 static bool tx_polled;
@@ -23,6 +25,7 @@ void usart1_set_clock(uint32_t pclk_hz) { USART1->BRR = (pclk_hz + baud_rate / 2
 
 void usart1_init(uint32_t pclk_hz, uint32_t baud) {
     tx_head = tx_tail = rx_head = rx_tail = 0;
+    rx_held = false;
     baud_rate = baud;
     RCC->AHB1ENR |= RCC_AHB1ENR_GPIOA;
     RCC->APB2ENR |= RCC_APB2ENR_USART1;
@@ -47,10 +50,17 @@ void usart1_service(void) {
 RAMFUNC void USART1_IRQHandler(void) {
     uint32_t sr = USART1->SR;
     if (sr & (USART_SR_RXNE | USART_SR_ORE)) {
-        uint8_t b = (uint8_t)USART1->DR; /* also clears an overrun */
         uint32_t next = (rx_head + 1) % RX_SIZE;
-        if (next != rx_tail) { /* full: the byte is lost, the decoder resynchronises */
-            rx_buf[rx_head] = b;
+        if (next == rx_tail) {
+            /* Full (the main loop stalled: a flash erase, a burst from the host): leave the byte
+             * in DR and hold this interrupt off until usart1_read makes room. RXNE held high
+             * deasserts RTS, so the sender waits instead of losing bytes (a lost frame delimiter
+             * swallowed the next command). Not by clearing RXNEIE: under QEMU 7.2 that left the
+             * interrupt raised and hung the module. */
+            rx_held = true;
+            nvic_hold(IRQ_USART1);
+        } else {
+            rx_buf[rx_head] = (uint8_t)USART1->DR; /* also clears an overrun */
             rx_head = next;
         }
     }
@@ -85,6 +95,12 @@ size_t usart1_read(uint8_t *data, size_t max) {
     while (n < max && rx_tail != rx_head) {
         data[n++] = rx_buf[rx_tail];
         rx_tail = (rx_tail + 1) % RX_SIZE;
+    }
+    /* Room again: let the held interrupt in (it takes the byte waiting in DR at once). The
+     * handler sets rx_held only before this read's room is seen, so no hold is missed. */
+    if (n && rx_held) {
+        rx_held = false;
+        nvic_release(IRQ_USART1);
     }
     return n;
 }
