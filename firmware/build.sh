@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Build the firmware images (arm-none-eabi-gcc) and print their flash and RAM use:
-#   build/arm/marg-hw.elf    STM32F405 module (real sensor, SD card, flash store)
+#   build/arm/marg-hw.elf    STM32F405 module (real sensor, SD card, flash store), also as
+#                            .bin and .hex (any programmer) and .dfu (DfuSe: the ROM bootloader
+#                            over USB; scripts/flash.sh)
 #   build/arm/marg-qemu.elf  QEMU netduinoplus2 (simulated sensor)
 # Fails when the hardware image is over budget (128 KB flash, 64 KB RAM).
 set -euo pipefail
@@ -25,4 +27,7 @@ for img in marg-hw marg-qemu; do
     status=1
   fi
 done
-exit $status
+[ "$status" = 0 ] || exit $status
+version=$(sed -n 's/^#define FW_VERSION_\(MAJOR\|MINOR\|PATCH\) \([0-9]*\).*/\2/p' src/app/device.h | paste -sd.)
+bash ../scripts/run-tool.sh firmware_image dfuse --address 0x08000000 --name "marg-hw $version" \
+  build/arm/marg-hw.bin build/arm/marg-hw.dfu | sed 's/^/firmware: /'

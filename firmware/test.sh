@@ -5,7 +5,8 @@
 #      SD card and RN-41 drivers against models of the parts, the whole device with the
 #      simulated sensor; the hardware image's own HAL and start-up against the STM32F405
 #      register-file model (test_hw_registers: registers vs RM0090; test_hw_board: the board);
-#   2. the target images (arm-none-eabi-gcc) within budget;
+#   2. the target images (arm-none-eabi-gcc) within budget, the hardware image's .hex and .dfu read
+#      back by other tools (check-images.sh), npm run flash's dry run and its answer without a board;
 #   3. the QEMU image on netduinoplus2, checked over its USART by wasm-fusion's decoder
 #      (src/bin/device_link_check.rs);
 #   4. the WebSocket bridge of npm run device (qemu/device-bridge.mjs), through the app's WASM decoder;
@@ -22,6 +23,18 @@ cmake --build build/host -j2 >build/host.log 2>&1 || { grep -E -A3 "error|warnin
 
 echo "--- firmware: target images"
 bash build.sh
+
+echo "--- firmware: image files (.hex, .dfu) and npm run flash"
+bash check-images.sh
+for via in dfu stlink openocd; do
+  out=$(bash ../scripts/flash.sh --via "$via" --dry-run | grep -v '^firmware:')
+  grep -q "marg-hw" <<<"$out" && grep -q "cmp" <<<"$out" || { echo "FAIL flash --via $via --dry-run: $out"; exit 1; }
+done
+echo "ok   npm run flash -- --via dfu|stlink|openocd --dry-run: the commands"
+# No board on this machine: the real run must say so, with what to check, and fail.
+if out=$(bash ../scripts/flash.sh --via dfu 2>&1); then echo "FAIL flash without a board succeeded: $out"; exit 1; fi
+grep -q "no device found" <<<"$out" && grep -q "BOOT0" <<<"$out" || { echo "FAIL flash without a board: $out"; exit 1; }
+echo "ok   npm run flash without a board: no device found, BOOT0 and cable named"
 
 echo "--- firmware: QEMU netduinoplus2"
 cargo build --quiet --release --manifest-path ../wasm-fusion/Cargo.toml --features cli,testkit --bin device_link_check  # the features scripts/run-tool.sh uses: one build of the library

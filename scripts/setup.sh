@@ -49,6 +49,7 @@ test_packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi qemu-system-arm  # firmware target build, QEMU test
   cmake libcmocka-dev libcjson-dev clang libclang-rt-14-dev dosfstools mtools  # firmware host tests, fuzzing, FAT32 checks
   clang-format                        # npm run lint: the firmware's C style
+  dfu-util stlink-tools openocd       # npm run flash; dfu-suffix and dfu-prefix check the .dfu image
   nginx-light                         # the built app on nginx with docs/nginx-site.conf (e2e)
 )
 if [ "$want_test" = 1 ]; then

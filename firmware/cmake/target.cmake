@@ -11,6 +11,7 @@ function(fw_image name ldscript simulated)
   target_link_libraries(${name}.elf PRIVATE m)
   add_custom_command(TARGET ${name}.elf POST_BUILD
     COMMAND ${CMAKE_OBJCOPY} -O binary ${name}.elf ${name}.bin
+    COMMAND ${CMAKE_OBJCOPY} -O ihex ${name}.elf ${name}.hex
     COMMAND ${CMAKE_SIZE} ${name}.elf)
 endfunction()
 

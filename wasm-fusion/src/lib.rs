@@ -8,8 +8,8 @@
 //! [`log`] (recorded files → samples in physical units), [`calibration`] (the sensor models and
 //! their fits), [`filters`] (orientation from samples) on [`orientation`] (quaternion and Euler
 //! conventions), [`body`] (limbs and gait on top of the filters), [`envelope`] (plot
-//! decimation), [`json`] (the one JSON value, reader and writer) and [`wasm_api`] (the
-//! JavaScript API over all of them).
+//! decimation), [`json`] (the one JSON value, reader and writer), [`firmware_image`] (the
+//! firmware as the files programmers read) and [`wasm_api`] (the JavaScript API over all of them).
 //!
 //! `testkit` (simulators, accuracy harnesses, the BROAD metric, fixtures) exists for the tests,
 //! benchmarks and tools only: it is compiled for `cfg(test)` and the feature `testkit`, never
@@ -19,6 +19,7 @@ pub mod body;
 pub mod calibration;
 pub mod envelope;
 pub mod filters;
+pub mod firmware_image;
 pub mod json;
 pub mod log;
 pub mod orientation;
