@@ -67,6 +67,7 @@ export class LiveLimb {
   /** The flexion windows being recorded (refinement, one per Next). */
   private flexions: [number, number][] = [];
   private flexionFromS = 0;
+  private lastStatus = { text: '', error: false };
   private captureFromS = 0;
   private captureStartedS = 0;
   private active = false;
@@ -181,7 +182,7 @@ export class LiveLimb {
     this.flexions = [];
     this.stepText = '';
     this.setState('idle');
-    if (had) this.on.status(reason);
+    if (had) this.status(reason);
   }
 
   private chosen(): string[] {
@@ -209,7 +210,7 @@ export class LiveLimb {
   private startReference(): void {
     const chosen = this.chosen();
     if (chosen.some((c) => !c) || new Set(chosen).size !== 3) {
-      this.on.status('choose three different live modules, one per segment (connect them in the Live tab)', true);
+      this.status('choose three different live modules, one per segment (connect them in the Live tab)', true);
       return;
     }
     const o = this.options();
@@ -244,7 +245,7 @@ export class LiveLimb {
   private failReference(): void {
     const silent = this.tracks.findIndex((t) => !t.length);
     this.setState('idle');
-    this.on.status(
+    this.status(
       silent >= 0
         ? `no samples from the ${this.segmentName(silent)} module: is it streaming?`
         : `the modules did not stay still for ${REFERENCE_S} s: try again`,
@@ -304,7 +305,7 @@ export class LiveLimb {
         ? ` (flexion axes explain ${alignment.axisQuality.map((q) => `${(100 * q).toFixed(0)} %`).join(', ')} of the rotation)`
         : '';
       this.stepText = '';
-      this.on.status(done + quality);
+      this.status(done + quality);
       this.hasAlignment = true;
       this.joints = alignment.jointNames;
       this.alignedFlexions = flexions;
@@ -315,7 +316,7 @@ export class LiveLimb {
     } catch (e) {
       this.flexions = [];
       this.stepText = '';
-      this.on.status(`could not align: ${(e as Error).message}${wasAligned ? ' (the previous alignment is kept)' : ''}`, true);
+      this.status(`could not align: ${(e as Error).message}${wasAligned ? ' (the previous alignment is kept)' : ''}`, true);
       this.setState(wasAligned ? 'aligned' : 'idle');
     }
   }
@@ -337,6 +338,13 @@ export class LiveLimb {
     });
   }
 
+  /** A status line of the live limb's own, remembered so that a module's silence, once over, does
+   * not hide it. */
+  private status(text: string, error = false): void {
+    this.lastStatus = { text, error };
+    this.on.status(text, error);
+  }
+
   /** A module that stopped sending (switched off, out of range, link lost) is named; the limb
    * keeps its last pose until samples come again. */
   private checkSilent(): void {
@@ -352,7 +360,9 @@ export class LiveLimb {
       );
       setHook('limbLiveSilent', this.segmentName(silent));
     } else if (silent < 0 && was >= 0) {
-      this.on.status('every module is sending again');
+      // What the status said before (or while) the module was silent stays in view (an alignment
+      // that finished meanwhile).
+      this.on.status(`every module is sending again${this.lastStatus.text ? `; ${this.lastStatus.text}` : ''}`, this.lastStatus.error);
       setHook('limbLiveSilent', undefined);
     }
   }
@@ -379,7 +389,7 @@ export class LiveLimb {
         if (Number.isFinite(rowMs)) this.latenciesMs.push(performance.now() - rowMs);
         if (this.latenciesMs.length > 2000) this.latenciesMs.splice(0, 1000);
       })
-      .catch((e) => this.on.status(`live limb: ${(e as Error).message}`, true))
+      .catch((e) => this.status(`live limb: ${(e as Error).message}`, true))
       .finally(() => (this.poseInFlight = false));
   }
 
