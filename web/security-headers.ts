@@ -57,8 +57,9 @@ export const OTHER_SECURITY_HEADERS: Readonly<Record<string, string>> = {
   'Cross-Origin-Resource-Policy': 'same-origin',
   'X-Content-Type-Options': 'nosniff',
   'Referrer-Policy': 'no-referrer',
-  // Web Serial for this origin only (never for a frame); no other device or sensor API.
-  'Permissions-Policy': 'serial=(self), usb=(), hid=(), bluetooth=(), camera=(), microphone=(), geolocation=()',
+  // Web Serial (modules) and WebUSB (Update firmware: the bootloader) for this origin only, never
+  // for a frame; no other device or sensor API.
+  'Permissions-Policy': 'serial=(self), usb=(self), hid=(), bluetooth=(), camera=(), microphone=(), geolocation=()',
 };
 
 /** All headers of a response, the policy with `extra` directives. */

@@ -150,7 +150,7 @@ class DfuSession {
       r = await run();
     } catch (e) {
       this.fail(
-        `the module disconnected during ${what} (${(e as Error).message || e}). Its bootloader is in ROM and cannot be damaged: ` +
+        `the module disconnected during ${what} (${String((e as Error).message || e).replace(/\.$/, '')}). Its bootloader is in ROM and cannot be damaged: ` +
           'put it back in DFU mode (BOOT0 high, reset), choose it again and retry.',
         true,
       );

@@ -10,6 +10,7 @@ import { html, render } from 'lit-html';
 import { byId } from '../shared/dom';
 import type { Tab } from '../shared/tab';
 import { setHook } from '../shared/test-hooks';
+import { FirmwareUpdateView } from './firmware-update-view';
 import type { LiveFeed, LiveModuleInfo, LiveRowListener } from './live-feed';
 import { LiveRow } from './live-messages';
 import { LiveModule, MODULE_COLOURS, moduleKey } from './live-module';
@@ -45,6 +46,7 @@ function frame() {
     record: byId('live-record', HTMLButtonElement),
     recordings: byId('live-recordings'),
     tare: byId('live-tare', HTMLButtonElement),
+    firmware: byId('live-firmware'),
   };
 }
 
@@ -58,6 +60,7 @@ export class LiveView implements Tab, LiveFeed {
   private readonly view: ModuleView;
   private readonly recorder = new LiveRecorder();
   private readonly recordings: RecordingsList;
+  private readonly firmware: FirmwareUpdateView;
   private selected = '';
   private frameRequested = false;
   private lastListMs = 0;
@@ -80,6 +83,7 @@ export class LiveView implements Tab, LiveFeed {
       name: (m) => this.moduleName(m),
     });
     this.recordings = new RecordingsList(el.recordings, this.recorder, (files) => this.onOpenRecording?.(files));
+    this.firmware = new FirmwareUpdateView(el.firmware, () => this.firmwareVersions());
     this.links = new ModuleLinks(this.worker, {
       changed: (link) => this.onLinkChanged(link),
       rows: (link, rows, rowLength, receivedMs) => this.onRows(link, rows, rowLength, receivedMs),
@@ -140,6 +144,16 @@ export class LiveView implements Tab, LiveFeed {
 
   private get source(): OrientationSource {
     return this.el.source.value === 'on-board' ? 'on-board' : 'filter';
+  }
+
+  /** What each connected module runs, for the Update firmware panel. */
+  private firmwareVersions(): string[] {
+    const out: string[] = [];
+    for (const m of this.modules.values()) {
+      const v = m.link.info?.fw_version;
+      if (Array.isArray(v)) out.push(`${this.moduleName(m)} runs ${v.join('.')}`);
+    }
+    return out;
   }
 
   private status(text: string): void {
@@ -205,6 +219,7 @@ export class LiveView implements Tab, LiveFeed {
       this.list.setSelected(this.selected);
     }
     this.list.linkChanged(link); // (after DEVICE_INFO: the names it names the serial for)
+    this.firmware.refresh();
     if (link.state === 'lost') this.recorder.linkLost(link.id);
     if (link.state === 'connecting' && this.recorder.recording) this.recorder.addLink(link.id, this.linkName(link));
     if (link.state === 'silent') {

@@ -35,6 +35,8 @@ export interface PageHooks {
   liveRecording: 'recording' | 'stopped';
   /** Why a recording chunk could not be stored. */
   liveRecordingError: string;
+  /** The Update firmware panel's last outcome: "done" or "failed: …". */
+  firmwareUpdate: string;
   // Calibration
   calStep: 'idle' | 'gyro' | 'accel' | 'mag' | 'review' | 'send';
   /** Accelerometer positions recorded (0–6). */

@@ -1,0 +1,129 @@
+// The Live tab's "Update firmware" panel: how to put a module in its ROM bootloader, the image
+// (a .bin from `npm run firmware`), then erase, write, verify and leave through WebUSB
+// (webusb-dfu.ts → dfuse-client.ts), with progress and what to do when it fails. The USB chooser
+// opens only from the button's click (a user gesture, as WebUSB requires).
+import { html, render } from 'lit-html';
+import { setHook } from '../shared/test-hooks';
+import { DfuUpdateError, type UpdatePhase, type UpdateProgress, updateFirmware } from './dfuse-client';
+import { openDfuDevice, STM32_DFU_FILTER, type UsbDeviceLike } from './webusb-dfu';
+
+const FLASH_START = 0x0800_0000;
+/** Sectors 10 and 11: the module's calibration store (docs/hardware.md). */
+const CALIBRATION_STORE = 0x080c_0000;
+const PHASE_TEXT: Record<UpdatePhase, string> = {
+  prepare: 'Preparing',
+  erase: 'Erasing',
+  write: 'Writing',
+  verify: 'Verifying',
+  leave: 'Starting the firmware',
+};
+
+interface UsbLike {
+  requestDevice(options: { filters: { vendorId: number; productId: number }[] }): Promise<UsbDeviceLike>;
+}
+
+function webUsb(): UsbLike | undefined {
+  return (navigator as Navigator & { usb?: UsbLike }).usb;
+}
+
+export class FirmwareUpdateView {
+  private image?: { name: string; bytes: Uint8Array<ArrayBuffer> };
+  private progress?: UpdateProgress;
+  private message = '';
+  private busy = false;
+
+  constructor(
+    private readonly el: HTMLElement,
+    /** What the connected modules run now ("MARG-1a2b: 0.4.0"), for before and after. */
+    private readonly versions: () => string[],
+  ) {
+    this.render();
+  }
+
+  private async chooseImage(input: HTMLInputElement): Promise<void> {
+    const file = input.files?.[0];
+    if (!file) return;
+    if (file.size === 0 || file.size > CALIBRATION_STORE - FLASH_START) {
+      this.image = undefined;
+      this.message = `${file.name}: ${file.size} bytes is not a firmware image for this module (1 B – 768 KB).`;
+    } else {
+      this.image = { name: file.name, bytes: new Uint8Array(await file.arrayBuffer()) };
+      this.message = '';
+    }
+    this.render();
+  }
+
+  private async update(): Promise<void> {
+    const usb = webUsb();
+    const image = this.image;
+    if (!usb || !image) return;
+    let device: UsbDeviceLike;
+    try {
+      device = await usb.requestDevice({ filters: [STM32_DFU_FILTER] });
+    } catch (err) {
+      this.message = `No module chosen (${(err as Error).message}). Is it in its bootloader (BOOT0 high, then reset)?`;
+      this.render();
+      return;
+    }
+    this.busy = true;
+    this.message = '';
+    this.render();
+    try {
+      const dfu = await openDfuDevice(device);
+      try {
+        await updateFirmware(dfu.control, FLASH_START, image.bytes, {
+          transferSize: dfu.transferSize,
+          sectors: dfu.sectors,
+          protectedFrom: CALIBRATION_STORE,
+          onProgress: (p) => {
+            this.progress = p;
+            this.render();
+          },
+        });
+      } finally {
+        await dfu.close();
+      }
+      this.message = `${image.name} (${image.bytes.length} bytes) written and verified; the module was started. Set BOOT0 low and connect it again to see the version it runs; the calibration it had is kept.`;
+      setHook('firmwareUpdate', 'done');
+    } catch (err) {
+      const phase = err instanceof DfuUpdateError ? `${PHASE_TEXT[err.phase]} failed: ` : '';
+      this.message = `${phase}${(err as Error).message}`;
+      setHook('firmwareUpdate', `failed: ${this.message}`);
+    } finally {
+      this.busy = false;
+      this.progress = undefined; // the message says where it ended
+      this.render();
+    }
+  }
+
+  /** Redraw (the connected modules changed). */
+  refresh(): void {
+    this.render();
+  }
+
+  private render(): void {
+    const usb = webUsb() !== undefined;
+    const p = this.progress;
+    const versions = this.versions();
+    render(
+      html`<details class="firmware-update">
+        <summary>Update firmware</summary>
+        ${p ? html`<p><progress max=${p.totalBytes} value=${p.doneBytes}></progress> ${PHASE_TEXT[p.phase]} ${p.doneBytes} of ${p.totalBytes} bytes</p>` : html``}
+        ${this.message ? html`<p role="status" data-firmware-message>${this.message}</p>` : html``}
+        <ol>
+          <li>Put the module in its bootloader: BOOT0 high (to 3.3 V), then reset it or cycle its power. It appears as
+            “STM32 BOOTLOADER” (USB 0483:df11). This needs the module’s USB data lines on PA11/PA12; a board without them is
+            flashed over SWD with <code>npm run flash -- --via stlink</code>.</li>
+          <li>The image: <input type="file" accept=".bin" aria-label="firmware image (.bin)" data-action="firmware-file"
+            ?disabled=${this.busy} @change=${(e: Event) => void this.chooseImage(e.target as HTMLInputElement)} />
+            <span class="muted">firmware/build/arm/marg-hw.bin from <code>npm run firmware</code></span></li>
+          <li><button type="button" data-action="firmware-update" ?disabled=${!usb || !this.image || this.busy}
+            @click=${() => void this.update()}>Choose the module and update</button></li>
+        </ol>
+        ${usb ? html`` : html`<p class="muted">This browser has no WebUSB: use Chrome or Edge on a desktop.</p>`}
+        ${versions.length ? html`<p>Connected now: ${versions.join(', ')}.</p>` : html``}
+      </details>`,
+      this.el,
+    );
+  }
+}
