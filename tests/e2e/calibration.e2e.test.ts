@@ -58,6 +58,37 @@ const mul = (m: readonly number[], v: readonly number[]): V3 =>
 const add = (a: readonly number[], b: readonly number[]): V3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
 const norm = (v: readonly number[]) => Math.hypot(v[0], v[1], v[2]);
 
+const qmul = (a: readonly number[], b: readonly number[]) => [
+  a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+  a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+  a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+  a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+];
+
+/** Sensor-to-earth poses with each face and each corner of the module up (the wizard's target
+ * directions), each tilted by 3–5° about a different horizontal axis. */
+function tiltedPoses(): number[][] {
+  const c = 1 / Math.sqrt(3);
+  const up: V3[] = [
+    [0, 0, 1],
+    [0, 0, -1],
+    [0, 1, 0],
+    [0, -1, 0],
+    [1, 0, 0],
+    [-1, 0, 0],
+  ];
+  for (const x of [c, -c]) for (const y of [c, -c]) for (const z of [c, -c]) up.push([x, y, z]);
+  return up.map((d, i) => {
+    // The shortest rotation taking sensor direction d onto earth z (axis d × z).
+    const w = 1 + d[2];
+    const q = w < 1e-6 ? [0, 1, 0, 0] : [w, d[1], -d[0], 0];
+    const n = Math.hypot(...q);
+    const level = q.map((v) => v / n);
+    const a = (i * 2.4) % (2 * Math.PI);
+    return qmul(quatFromAxisAngle([Math.cos(a), Math.sin(a), 0], 3 + (i % 3)), level);
+  });
+}
+
 /** Random unit quaternions (deterministic). */
 function orientations(n: number): number[][] {
   let s = 7;
@@ -122,23 +153,28 @@ describe('calibration wizard with the firmware in QEMU', () => {
     });
     await page.click('#cal-panel [data-action=next]');
 
-    // The six faces, each held until the wizard has recorded it.
-    const names = Object.keys(SIX_POSES) as PositionName[];
-    for (const [i, name] of names.entries()) {
-      // Turn through a tilted pose first, as a hand would: the wizard must not record it.
-      await sendToDevice(bridge.url, pose(quatFromAxisAngle([1, 1, 0], 35)));
+    // Fourteen still poses — each face and each corner up — each tilted by 3–5° as a hand or a
+    // table leaves it, held until the wizard has recorded it.
+    const poses = tiltedPoses();
+    const started = Date.now();
+    for (const [i, q] of poses.entries()) {
+      // Turn through an intermediate pose first, as a hand would: too short to be recorded.
+      await sendToDevice(bridge.url, pose(quatFromAxisAngle([1, 1, 0], 35 + 10 * i)));
       await page.waitForTimeout(600);
-      await sendToDevice(bridge.url, pose(SIX_POSES[name]));
-      await page.waitForSelector(`body[data-cal-positions="${i + 1}"]`, { timeout: 15_000 });
+      await sendToDevice(bridge.url, pose(q));
+      await page.waitForSelector(`body[data-cal-poses="${i + 1}"]`, { timeout: 15_000 });
       if (i === 2) await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-three.png') });
     }
-    // Held again on a face already recorded: a duplicate, said so.
-    await sendToDevice(bridge.url, pose(SIX_POSES['Z up']));
+    const poseSeconds = (Date.now() - started) / 1000;
+    // Held again in a pose already recorded: said so.
+    await sendToDevice(bridge.url, pose(poses[0]));
     await expect
       .poll(async () => await page.textContent('#cal-panel [data-role=note]').catch(() => ''), { timeout: 10_000 })
       .toMatch(/already recorded/);
     const accel = (await page.textContent('#cal-panel [data-role=accel-result]'))!;
-    expect(Number(/([\d.]+) % after/.exec(accel)?.[1])).toBeLessThan(0.3);
+    const predictedWorst = Number(/worst over all directions ([\d.]+) %/.exec(accel)?.[1]);
+    expect(predictedWorst, accel).toBeLessThan(0.3);
+    expect(await page.textContent('#cal-panel .progress-count')).toMatch(/every direction covered/);
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-done.png') });
     await page.click('#cal-panel [data-action=next]');
 
@@ -155,7 +191,8 @@ describe('calibration wizard with the firmware in QEMU', () => {
     expect(await page.textContent('#cal-panel [data-role=verdict]')).toMatch(/^Good calibration/);
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-4-review.png') });
 
-    await sendToDevice(bridge.url, pose(SIX_POSES['X down']));
+    // The live check after sending is made in an orientation none of the poses had.
+    await sendToDevice(bridge.url, pose(quatFromAxisAngle([1, 2, 3], 70)));
     await page.click('#cal-panel [data-action=send]');
     await page.waitForSelector('body[data-cal-sent]', { timeout: 30_000 });
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-5-sent.png') });
@@ -200,7 +237,7 @@ describe('calibration wizard with the firmware in QEMU', () => {
     const worstG = Math.max(...g.map((v) => Math.abs(v - 1)));
     const meanB0 = b.reduce((s, v) => s + v, 0) / b.length;
     console.log(
-      `calibration e2e: stored block on 500 random orientations: worst | |g| − 1 | = ${(worstG * 100).toFixed(3)} %, |B| spread ${((Math.sqrt(b.reduce((s, v) => s + (v - meanB0) ** 2, 0) / b.length) / meanB0) * 100).toFixed(3)} %; live |a| after sending ${await page.getAttribute('body', 'data-cal-live-g')} g`,
+      `calibration e2e: 14 tilted poses recorded in ${poseSeconds.toFixed(0)} s (fit's predicted worst ${predictedWorst} %); stored block on 500 random orientations: worst | |g| − 1 | = ${(worstG * 100).toFixed(3)} %, |B| spread ${((Math.sqrt(b.reduce((s, v) => s + (v - meanB0) ** 2, 0) / b.length) / meanB0) * 100).toFixed(3)} %; live |a| after sending ${await page.getAttribute('body', 'data-cal-live-g')} g`,
     );
     expect(worstG).toBeLessThan(0.003); // |g| within 0.3 % of 1 g
     const meanB = b.reduce((s, v) => s + v, 0) / b.length;
@@ -211,7 +248,7 @@ describe('calibration wizard with the firmware in QEMU', () => {
 
   it('calibrates from the recorded log, exports the calibration and imports it again', async () => {
     const { page } = app;
-    // The log recorded during the first test (six faces, tilted poses, the tumble).
+    // The log recorded during the first test (the still poses, the turns between, the tumble).
     await page.click('#tab-live');
     const [recording] = await Promise.all([page.waitForEvent('download'), page.click('#live-recordings [data-action=download]')]);
     const logPath = join(SCREENSHOT_DIR, 'calibration-session.BIN');
@@ -222,7 +259,7 @@ describe('calibration wizard with the firmware in QEMU', () => {
     const review = (await page.textContent('#cal-panel'))!;
     expect(await page.locator('#cal-panel [data-role=verdict]').count(), review).toBe(1);
     expect(review, review).toMatch(/^4\. Review/);
-    const after = Number(/\|g\| error, worst face: [\d.]+ % before → ([\d.]+) % after/.exec(review)?.[1]);
+    const after = Number(/worst over all directions: ([\d.]+) % after/.exec(review)?.[1]);
     expect(after, review).toBeLessThan(0.3);
     const spread = Number(/\|B\| spread: [\d.]+ % before → ([\d.]+) % after/.exec(review)?.[1]);
     expect(spread, review).toBeLessThan(1.5);
@@ -244,7 +281,7 @@ describe('calibration wizard with the firmware in QEMU', () => {
     expect(await page.textContent('#cal-history')).toMatch(/import calibration-.*json/);
   });
 
-  it('gives guidance, not coefficients, for only two accelerometer positions', async () => {
+  it('gives guidance, not coefficients, for too few still poses', async () => {
     const { page } = app;
     await sendToDevice(bridge.url, pose(SIX_POSES['Z up']));
     await page.click('#cal-panel [data-action=restart]');
@@ -252,9 +289,11 @@ describe('calibration wizard with the firmware in QEMU', () => {
     await page.click('#cal-panel [data-action=next]');
     for (const [i, name] of (['Z up', 'X up'] as PositionName[]).entries()) {
       await sendToDevice(bridge.url, pose(SIX_POSES[name]));
-      await page.waitForSelector(`body[data-cal-positions="${i + 1}"]`, { timeout: 15_000 });
+      await page.waitForSelector(`body[data-cal-poses="${i + 1}"]`, { timeout: 15_000 });
     }
-    expect(await page.textContent('#cal-panel .progress-count')).toMatch(/2\/6 positions; still to do: Z down, Y up, Y down, X down/);
+    expect(await page.textContent('#cal-panel .progress-count')).toMatch(
+      /2\/12 poses; no pose yet near: Z down, Y up, Y down, X down, corner/,
+    );
     expect(await page.isDisabled('#cal-panel [data-action=next]')).toBe(true);
     expect(await page.locator('#cal-panel [data-role=accel-result]').count()).toBe(0);
   });
@@ -272,7 +311,7 @@ describe('calibration wizard with the firmware in QEMU', () => {
     await page.click('#cal-panel [data-action=next]');
     await page.waitForSelector('body[data-cal-step=accel]');
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-start.png') });
-    // Skip the six positions here; spin about z only: the points lie in one plane.
+    // Skip the still poses here; spin about z only: the points lie in one plane.
     await page.click('#cal-panel [data-action=skip]');
     await page.waitForSelector('body[data-cal-step=mag]');
     await sendToDevice(bridge.url, motion(1, 60));

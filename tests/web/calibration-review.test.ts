@@ -5,6 +5,7 @@ import type { AccelResult, GyroResult, MagFit } from '../../web/src/calibration/
 import { fmt, MAG_PASS, magFigures, magPasses, reviewVerdict } from '../../web/src/calibration/review-verdict';
 
 const accel = (after: number, warnings: string[] = []): AccelResult => ({
+  method: 'six-face',
   matrix: [],
   sigmaG: [],
   residualRmsMg: 1,
@@ -13,6 +14,15 @@ const accel = (after: number, warnings: string[] = []): AccelResult => ({
   warnings,
   gErrorBeforePct: 2.345,
   gErrorAfterPct: after,
+  worstPct: after,
+});
+
+/** A norm fit over 14 poses: `worst` over all directions, `after` at the poses. */
+const poses = (worst: number, after: number, warnings: string[] = []): AccelResult => ({
+  ...accel(after, warnings),
+  method: 'poses',
+  windowsUsed: 14,
+  worstPct: worst,
 });
 
 const mag = (f: Partial<MagFit> = {}): MagFit => ({
@@ -42,7 +52,7 @@ describe('reviewVerdict', () => {
     expect(v.ok).toBe(true);
     expect(v.problems).toEqual([]);
     expect(v.text).toBe(
-      'Good calibration: |g| within 0.12 % of 1 g on every face (was 2.3 %); |B| spread 12.3 % → 0.80 %; gyroscope offset measured (noise 0.044 °/s).',
+      'Good calibration: |g| within 0.12 % of 1 g on the six faces (was 2.3 %; between the faces it may be worse unless they were level); |B| spread 12.3 % → 0.80 %; gyroscope offset measured (noise 0.044 °/s).',
     );
   });
 
@@ -54,7 +64,7 @@ describe('reviewVerdict', () => {
     });
     expect(v.ok).toBe(false);
     expect(v.problems).toEqual([
-      '|g| is still off by 0.50 % in some position',
+      '|g| is still off by 0.50 % on some face',
       'position Z down was held only 1 s',
       'the magnetometer points cover only 40 % of the sphere',
       'the ellipsoid fit error is 4.2 % (a disturbed field, or motion too fast?)',
@@ -62,7 +72,7 @@ describe('reviewVerdict', () => {
     ]);
     // The spread passes, so it is named as good even with problems elsewhere.
     expect(v.text).toBe(
-      'Usable with care: |g| is still off by 0.50 % in some position; position Z down was held only 1 s; the magnetometer points cover only 40 % of the sphere; the ellipsoid fit error is 4.2 % (a disturbed field, or motion too fast?); large hard iron. Good: |B| spread 12.3 % → 0.80 %.',
+      'Usable with care: |g| is still off by 0.50 % on some face; position Z down was held only 1 s; the magnetometer points cover only 40 % of the sphere; the ellipsoid fit error is 4.2 % (a disturbed field, or motion too fast?); large hard iron. Good: |B| spread 12.3 % → 0.80 %.',
     );
   });
 
@@ -82,6 +92,21 @@ describe('reviewVerdict', () => {
     expect(reviewVerdict({ gyro, gyroRadSPerRaw: RAD_S_PER_RAW, sections: [false, true, false] }).text).toMatch(
       /^Good calibration: gyroscope/,
     );
+  });
+
+  it('judges the norm fit by its worst over all directions, not by the poses it used', () => {
+    const good = reviewVerdict({ gyroRadSPerRaw: 0, accel: poses(0.05, 0.01) });
+    expect(good.text).toBe('Good calibration: |g| within 0.05 % of 1 g in every direction (from 14 poses; 2.3 % before).');
+    // Good at the poses, poor between them: the fit's warning says where; no second line.
+    const warning =
+      '|g| may be off by up to 0.80 % near the direction (0.0, 0.0, -1.0) of the sensor: add still poses with that side up and nearby';
+    const poor = reviewVerdict({ gyroRadSPerRaw: 0, accel: poses(0.8, 0.01, [warning]) });
+    expect(poor.ok).toBe(false);
+    expect(poor.problems).toEqual([warning]);
+    expect(reviewVerdict({ gyroRadSPerRaw: 0, accel: poses(0.8, 0.01) }).problems).toEqual([
+      '|g| may be off by up to 0.80 % in some direction',
+    ]);
+    expect(reviewVerdict({ gyroRadSPerRaw: 0, accel: poses(0.3, 0.3) }).ok).toBe(true);
   });
 
   it('reports the |g| limit exactly at 0.3 % as passing', () => {

@@ -45,6 +45,24 @@ describe('sendAndVerify', () => {
     expect(lines.at(-1)).toMatch(/^The live stream is calibrated: \|a\| = 1\.0000 g \(σ 0\.0000 g over 20 samples\)\.$/);
   });
 
+  it('checks the live stream only in an orientation none of the fit’s poses had', async () => {
+    // The module rests z up; a fit with a pose z up (a little tilted) cannot be checked there.
+    const tilted = [0, Math.sin(0.1), Math.cos(0.1)];
+    await expect(sendAndVerify(channel(), BLOCK, 0, () => {}, FAST, [tilted, [1, 0, 0]])).rejects.toThrow(
+      /no still orientation away from the fit's poses within 0.5 s: turn the module to a new orientation/,
+    );
+    const lines: string[] = [];
+    const g = await sendAndVerify(channel(), BLOCK, 0, (l) => lines.push(l), FAST, [
+      [1, 0, 0],
+      [0, -1, 0],
+    ]);
+    expect(g.fromPosesDeg).toBeCloseTo(90, 5);
+    expect(lines).toContain(
+      'Checking the live stream: hold the module still in an orientation none of the 2 poses had (at least 15° from each)…',
+    );
+    expect(lines.at(-1)).toMatch(/over 20 samples, 90° from the nearest pose of the fit\)\.$/);
+  });
+
   it('says the module was moving when |a| varies', async () => {
     const lines: string[] = [];
     const g = await sendAndVerify(channel({ jitterG: 0.05 }), BLOCK, 0, (l) => lines.push(l), FAST);

@@ -113,6 +113,7 @@ export class FakeChannel implements ModuleChannel {
       const o = r * ROW_LENGTH;
       rows[o + LiveRow.node] = node;
       rows[o + LiveRow.acc + 2] = node === this.nodeId ? g : 2 * g; // the other node must not count
+      rows[o + LiveRow.rawAcc + 2] = 16_393; // z up, in counts of ±2 g
       rows[o + LiveRow.sampleFlags] = this.calibrated ? 1 : 0;
     }
     for (const l of [...this.listeners]) l.rows?.(rows, ROW_LENGTH);

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use wasm_fusion::calibration::accelerometer::{self, AccelSettings};
+use wasm_fusion::calibration::accelerometer_poses::{self, direction_name, PoseSettings};
 use wasm_fusion::calibration::calibration_set::{
     iso8601_utc, AccelSection, CalibrationSet, GyroSection, MagSection, SensorInfo,
 };
@@ -31,6 +32,7 @@ options:
   --raw-unit TEXT        unit of the raw samples (default \"raw\")
   --range VALUE          sensor full-scale range (g, dps or gauss)
   --raw-per-g VALUE      accel: raw units per g (default: median |a|)
+  --six-face             accel: the paper's six-face fit (default: the norm fit over any still poses, ≥ 12)
   --deadband on|off      apply the 3σ dead band (default: accel off, gyro on)
   --rad-s-per-raw VALUE  gyro: rad/s per raw unit (default 1: samples in rad/s)
   --model NAME           mag: general, axis_aligned or sphere (default: by coverage)
@@ -46,6 +48,7 @@ struct Options {
     rad_s_per_raw: f64,
     model: Option<MagModel>,
     target: TargetRadius,
+    six_face: bool,
 }
 
 fn fail(code: i32, msg: &str) -> ! {
@@ -68,6 +71,7 @@ fn parse_options(args: &mut impl Iterator<Item = String>) -> Options {
         rad_s_per_raw: 1.0,
         model: None,
         target: TargetRadius::FitField,
+        six_face: false,
     };
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -78,6 +82,7 @@ fn parse_options(args: &mut impl Iterator<Item = String>) -> Options {
             "--rad-s-per-raw" => o.rad_s_per_raw = number(args, "--rad-s-per-raw"),
             "--field" => o.target = TargetRadius::Field(number(args, "--field")),
             "--unit-field" => o.target = TargetRadius::Unit,
+            "--six-face" => o.six_face = true,
             "--deadband" => {
                 o.deadband = match args.next().as_deref() {
                     Some("on") => Some(true),
@@ -160,8 +165,31 @@ fn calibrate_file(sensor: &str, path: &Path, o: &Options) -> Result<Json, String
             let mut s = AccelSettings::default();
             s.windows.raw_per_g = o.raw_per_g;
             s.deadband = o.deadband.unwrap_or(s.deadband);
-            let fit = accelerometer::calibrate(&t, &v, &s).map_err(|e| e.to_string())?;
-            let windows = fit.report.windows.iter().map(|w| {
+            let (calibration, quality, report, warnings) = if o.six_face {
+                let fit = accelerometer::calibrate(&t, &v, &s).map_err(|e| e.to_string())?;
+                extra.push(("method".to_string(), Json::Str("six_face".into())));
+                (fit.calibration, fit.quality, fit.report, fit.quality.warnings())
+            } else {
+                let ps = PoseSettings { deadband: s.deadband, ..Default::default() };
+                let (fit, report) =
+                    accelerometer_poses::calibrate(&t, &v, &s.windows, &ps).map_err(|e| e.to_string())?;
+                let q = &fit.quality;
+                extra.push(("method".to_string(), Json::Str("poses".into())));
+                extra.push(("predicted_worst_pct".to_string(), Json::Num(q.predicted_worst_pct)));
+                extra.push(("worst_direction".to_string(), Json::nums(&q.worst_direction)));
+                let outliers = q.outliers.iter().map(|(i, mg)| {
+                    Json::Obj(vec![
+                        ("start_s".into(), Json::Num(t[report.windows[*i].start])),
+                        ("residual_mg".into(), Json::Num(*mg)),
+                    ])
+                });
+                extra.push(("outliers".to_string(), Json::Arr(outliers.collect())));
+                let missing = q.missing_directions.iter().map(|&d| Json::Str(direction_name(d)));
+                extra.push(("missing_directions".to_string(), Json::Arr(missing.collect())));
+                extra.push(("pose_residuals_mg".to_string(), Json::nums(&fit.residuals_mg)));
+                (fit.calibration, q.summary(), report, q.warnings())
+            };
+            let windows = report.windows.iter().map(|w| {
                 Json::Obj(vec![
                     ("position".into(), w.position.map_or(Json::Null, |p| Json::Str(p.name().into()))),
                     ("start_s".into(), Json::Num(t[w.start])),
@@ -170,17 +198,17 @@ fn calibrate_file(sensor: &str, path: &Path, o: &Options) -> Result<Json, String
                 ])
             });
             extra.push(("static_windows".to_string(), Json::Arr(windows.collect())));
-            let dups = fit.report.duplicates.iter().map(|(p, n)| {
-                Json::Obj(vec![
-                    ("position".into(), Json::Str(p.name().into())),
-                    ("windows".into(), Json::Num(*n as f64)),
-                ])
-            });
-            extra.push(("duplicate_positions".to_string(), Json::Arr(dups.collect())));
-            extra
-                .push(("warnings".to_string(), Json::Arr(fit.quality.warnings().into_iter().map(Json::Str).collect())));
-            set.accelerometer =
-                Some(AccelSection { info: info("g", "g"), calibration: fit.calibration, quality: Some(fit.quality) });
+            if o.six_face {
+                let dups = report.duplicates.iter().map(|(p, n)| {
+                    Json::Obj(vec![
+                        ("position".into(), Json::Str(p.name().into())),
+                        ("windows".into(), Json::Num(*n as f64)),
+                    ])
+                });
+                extra.push(("duplicate_positions".to_string(), Json::Arr(dups.collect())));
+            }
+            extra.push(("warnings".to_string(), Json::Arr(warnings.into_iter().map(Json::Str).collect())));
+            set.accelerometer = Some(AccelSection { info: info("g", "g"), calibration, quality: Some(quality) });
         }
         "gyro" => {
             let mut s = GyroSettings { rad_s_per_raw: o.rad_s_per_raw, ..Default::default() };

@@ -146,15 +146,8 @@ pub fn calibrate_windows(
         return Err(CalibrationError::DegenerateWindows);
     }
 
-    // Pooled raw covariance, carried through the linear part: cov_g = Aᵀ Σ A.
-    let total: usize = used.iter().map(|(w, _)| w.len()).sum();
-    let mut pooled = Matrix3::zeros();
-    for (w, _) in &used {
-        pooled += Matrix3::from_fn(|r, c| w.covariance[r][c]) * (w.len() as f64 / total as f64);
-    }
-    let a = Matrix3::from_fn(|r, c| matrix[r][c]);
-    let cov_g = a.transpose() * pooled * a;
-    let sigma_g = [cov_g[(0, 0)].sqrt(), cov_g[(1, 1)].sqrt(), cov_g[(2, 2)].sqrt()];
+    let windows_used: Vec<StaticWindow> = used.iter().map(|(w, _)| **w).collect();
+    let sigma_g = pooled_sigma_g(&windows_used, &matrix);
 
     let calibration = AccelCalibration { matrix, sigma_g, deadband };
     let plain = AccelCalibration { deadband: false, ..calibration };
@@ -171,6 +164,19 @@ pub fn calibrate_windows(
         windows_used: used.len(),
     };
     Ok((calibration, quality))
+}
+
+/// Noise σ per calibrated axis, g (eq. 6): the windows' pooled raw covariance Σ carried
+/// through the linear part of X, `cov_g = Aᵀ Σ A`.
+pub fn pooled_sigma_g(windows: &[StaticWindow], matrix: &[[f64; 3]; 4]) -> [f64; 3] {
+    let total: usize = windows.iter().map(StaticWindow::len).sum::<usize>().max(1);
+    let mut pooled = Matrix3::zeros();
+    for w in windows {
+        pooled += Matrix3::from_fn(|r, c| w.covariance[r][c]) * (w.len() as f64 / total as f64);
+    }
+    let a = Matrix3::from_fn(|r, c| matrix[r][c]);
+    let cov_g = a.transpose() * pooled * a;
+    [cov_g[(0, 0)].sqrt(), cov_g[(1, 1)].sqrt(), cov_g[(2, 2)].sqrt()]
 }
 
 #[cfg(test)]

@@ -130,6 +130,17 @@ pub struct MagCalibration {
 }
 
 impl MagCalibration {
+    /// The largest share of `full_scale_raw` (e.g. 32768 counts) the raw readings of a clean
+    /// field reach on any axis, %: |hard iron| plus the ellipsoid's half-extent along the axis
+    /// (`target_radius` × the norm of that row of MR⁻¹).
+    pub fn range_used_pct(&self, full_scale_raw: f64) -> f64 {
+        let mr = nalgebra::Matrix3::from_fn(|r, c| self.soft_iron[r][c]);
+        let Some(inv) = mr.try_inverse() else { return f64::INFINITY };
+        (0..3)
+            .map(|i| 100.0 * (self.hard_iron[i].abs() + self.target_radius * inv.row(i).norm()) / full_scale_raw)
+            .fold(0.0, f64::max)
+    }
+
     /// The identity calibration (no offset, unit matrix).
     pub fn identity() -> Self {
         Self {

@@ -16,8 +16,10 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accelerometer;
+pub mod accelerometer_poses;
 pub mod calibration_set;
 pub mod gyroscope;
+pub mod gyroscope_rotations;
 pub mod magnetometer;
 pub mod order_statistics;
 pub mod quality;
@@ -46,6 +48,8 @@ pub enum CalibrationError {
     FitErrorTooLarge { fit_error_pct: f64, max_pct: f64 },
     /// Some of the six accelerometer positions have no static window.
     MissingPositions { missing: Vec<Position> },
+    /// Too few still poses for the norm fit (accelerometer_poses.rs).
+    TooFewPoses { got: usize, need: usize },
     /// The static windows do not span the four dimensions the 12-coefficient model needs.
     DegenerateWindows,
     /// No static window was found in the recording.
@@ -84,6 +88,11 @@ impl fmt::Display for CalibrationError {
                 let names: Vec<&str> = missing.iter().map(|p| p.name()).collect();
                 write!(f, "no static window for position(s) {}: hold the module still for a few seconds on each of its six faces", names.join(", "))
             }
+            TooFewPoses { got, need } => write!(
+                f,
+                "{got} still poses, at least {need} needed: hold the module still in {} more orientations, spread over all directions (faces up and down, corners up)",
+                need - got
+            ),
             DegenerateWindows => write!(f, "the static windows are all in nearly the same orientation: place the module on each of its six faces"),
             NoStaticWindows => write!(f, "no static window found: hold the module still for at least a second in each position"),
             Moving { sigma_rad_s, drift_rad_s } => write!(
@@ -103,7 +112,7 @@ impl fmt::Display for CalibrationError {
 impl std::error::Error for CalibrationError {}
 
 /// The first non-finite sample, as an error.
-fn check_finite(points: &[[f64; 3]]) -> Result<(), CalibrationError> {
+pub(crate) fn check_finite(points: &[[f64; 3]]) -> Result<(), CalibrationError> {
     match points.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
         Some(index) => Err(CalibrationError::NonFinite { index }),
         None => Ok(()),

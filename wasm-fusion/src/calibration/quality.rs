@@ -18,10 +18,27 @@ pub const SPHERE_CELLS: usize = 100;
 /// Calibrations whose fit error is above this are refused (MotionCal's limit), %.
 pub const MAX_FIT_ERROR_PCT: f64 = 6.0;
 
-/// Above this hard iron relative to the field the quality report warns, %: the offset then
-/// takes more of the sensor range than the field itself, which usually means a magnet or
-/// magnetised part close to the sensor.
+/// Hard iron above this share of the field (%) is named as the likely cause when the |B| spread
+/// after calibration is above [`WARN_SPREAD_AFTER_PCT`]: a large offset alone does no harm (the
+/// calibration removes it); what it risks is the range, see [`WARN_RANGE_USED_PCT`].
 pub const WARN_HARD_IRON_PCT: f64 = 100.0;
+
+/// |B| spread after calibration above which the report warns, % (the wizard's pass limit).
+pub const WARN_SPREAD_AFTER_PCT: f64 = 1.5;
+
+/// Above this share of the magnetometer's full scale reached by the raw readings on some axis
+/// (hard iron plus the ellipsoid's extent), the report warns, %: a little more field (a magnet
+/// coming nearer, a different place) would saturate the sensor.
+pub const WARN_RANGE_USED_PCT: f64 = 80.0;
+
+/// The warning for raw readings that reach `range_used_pct` of the full scale, if above the limit.
+pub fn range_warning(range_used_pct: f64) -> Option<String> {
+    (range_used_pct > WARN_RANGE_USED_PCT).then(|| {
+        format!(
+            "the raw magnetometer readings reach {range_used_pct:.0} % of its range (hard iron plus the field): a magnet or iron nearer the module would saturate it; move the magnet or magnetised part away, or choose a larger range"
+        )
+    })
+}
 
 /// Sine of the latitude boundaries of MotionCal's bands, north to south, and the cells per
 /// band. Area on a sphere is proportional to the height of the band (Archimedes), so each
@@ -117,10 +134,10 @@ impl MagQuality {
                 self.spread_before_pct, self.spread_after_pct
             ));
         }
-        if self.hard_iron_pct_of_field > WARN_HARD_IRON_PCT {
+        if self.hard_iron_pct_of_field > WARN_HARD_IRON_PCT && self.spread_after_pct > WARN_SPREAD_AFTER_PCT {
             w.push(format!(
-                "hard iron is {:.0} % of the field: a magnet or magnetised part is close to the sensor",
-                self.hard_iron_pct_of_field
+                "|B| still varies by {:.1} % and the hard iron is {:.0} % of the field: a magnet or magnetised part close to the sensor may be distorting the field; move it away",
+                self.spread_after_pct, self.hard_iron_pct_of_field
             ));
         }
         w

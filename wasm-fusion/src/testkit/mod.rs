@@ -15,13 +15,19 @@
 //! * [`broad_reference`]: VQF's figures per BROAD trial, the kind of motion of a trial, the two
 //!   cross-validation folds of the shared trials; [`parameter_search`]: the coordinate search
 //!   that picks filter settings on a training fold;
+//! * [`accelerometer_simulation`]: an accelerometer with gain, cross-axis and offset errors, and
+//!   its still poses (the calibration tests and `npm run bench:calibration`);
+//! * [`gyroscope_simulation`]: a gyroscope with sensitivity and cross-axis errors turned between
+//!   still poses (the gyroscope-sensitivity tests and the same benchmark);
 //! * [`seeded_rng`]: the small seeded random generator of the tests and simulations;
 //! * [`protocol_examples`]: one example of every protocol message (unit tests and the shared
 //!   test vectors).
 
+pub mod accelerometer_simulation;
 pub mod broad_metric;
 pub mod broad_reference;
 pub mod gait_accuracy;
+pub mod gyroscope_simulation;
 pub mod limb_accuracy;
 pub mod limb_simulation;
 pub mod parameter_search;

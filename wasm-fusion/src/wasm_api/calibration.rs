@@ -6,13 +6,14 @@
 use wasm_bindgen::prelude::*;
 
 use crate::calibration::accelerometer::{self, AccelCalibration, AccelQuality, AccelSettings};
+use crate::calibration::accelerometer_poses::{self, calibrate_poses, PoseFit, PoseSettings, TARGET_DIRECTIONS};
 use crate::calibration::calibration_set::{
     AccelSection, CalibrationSet, GyroSection, MagSection, SensorInfo, DEVICE_COEFFICIENTS,
 };
 use crate::calibration::gyroscope::{self, GyroCalibration, GyroFit, GyroSettings};
 use crate::calibration::magnetometer::{self, MagCalibration, MagModel, MagSettings, TargetRadius};
 use crate::calibration::quality::{cell_centre, cells_hit, MagQuality, SPHERE_CELLS};
-use crate::calibration::static_windows::{find_static_windows, Position, StaticSettings, WindowReport};
+use crate::calibration::static_windows::{find_static_windows, Position, StaticSettings, StaticWindow, WindowReport};
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
@@ -116,6 +117,122 @@ pub fn calibrate_accelerometer(
     Ok(AccelCalibrationJs { calibration: fit.calibration, quality: fit.quality })
 }
 
+/// An accelerometer calibration from still poses in any orientation (the norm fit,
+/// accelerometer_poses.rs): the same 4×3 matrix as the six-face fit.
+#[wasm_bindgen]
+pub struct AccelPosesFitJs {
+    fit: PoseFit,
+}
+
+#[wasm_bindgen]
+impl AccelPosesFitJs {
+    /// The 4×3 matrix X, row-major (rows multiply x, y, z, 1).
+    pub fn matrix(&self) -> Vec<f64> {
+        self.fit.calibration.matrix.iter().flatten().copied().collect()
+    }
+    /// Noise σ per calibrated axis, g.
+    #[wasm_bindgen(js_name = sigmaG)]
+    pub fn sigma_g(&self) -> Vec<f64> {
+        self.fit.calibration.sigma_g.to_vec()
+    }
+    /// `[residual_rms_mg, max_magnitude_error_mg, poses_used, predicted_worst_pct]`.
+    pub fn quality(&self) -> Vec<f64> {
+        let q = &self.fit.quality;
+        vec![q.residual_rms_mg, q.max_magnitude_error_mg, q.poses_used as f64, q.predicted_worst_pct]
+    }
+    /// The calibrated direction where the worst |g| error is predicted (unit vector).
+    #[wasm_bindgen(js_name = worstDirection)]
+    pub fn worst_direction(&self) -> Vec<f64> {
+        self.fit.quality.worst_direction.to_vec()
+    }
+    /// | |calibrated mean| − 1 g | of every pose given, mg (outliers included).
+    #[wasm_bindgen(js_name = residualsMg)]
+    pub fn residuals_mg(&self) -> Vec<f64> {
+        self.fit.residuals_mg.clone()
+    }
+    /// Indices of the poses left out as outliers.
+    pub fn outliers(&self) -> Vec<u32> {
+        self.fit.quality.outliers.iter().map(|(i, _)| *i as u32).collect()
+    }
+    /// Names of the target directions (faces, corners) no pose has covered.
+    #[wasm_bindgen(js_name = missingDirections)]
+    pub fn missing_directions(&self) -> Vec<String> {
+        self.fit.quality.missing_directions.iter().map(|&i| accelerometer_poses::direction_name(i)).collect()
+    }
+    pub fn warnings(&self) -> Vec<String> {
+        self.fit.quality.warnings()
+    }
+    /// The same calibration as the six-face fit's type (for `CalibrationSetJs.setAccelerometer`).
+    #[wasm_bindgen(js_name = asCalibration)]
+    pub fn as_calibration(&self) -> AccelCalibrationJs {
+        AccelCalibrationJs { calibration: self.fit.calibration, quality: self.fit.quality.summary() }
+    }
+    /// Calibrate samples (3 per sample, raw unit) → g.
+    pub fn apply(&self, acc_raw: &[f64]) -> Vec<f64> {
+        apply_all(acc_raw, |v| self.fit.calibration.apply(v))
+    }
+}
+
+/// The norm fit over still poses: per pose its mean (3 values, raw unit), covariance (9, raw
+/// unit², row-major) and number of samples. `rawPerG` scales the problem.
+#[wasm_bindgen(js_name = calibrateAccelerometerPoses)]
+pub fn calibrate_accelerometer_poses(
+    means: &[f64],
+    covariances: &[f64],
+    counts: &[u32],
+    raw_per_g: f64,
+    min_poses: u32,
+    deadband: bool,
+) -> Result<AccelPosesFitJs, JsError> {
+    let n = counts.len();
+    if means.len() != 3 * n || covariances.len() != 9 * n {
+        return Err(JsError::new(&format!(
+            "{n} poses need {} means and {} covariance values, got {} and {}",
+            3 * n,
+            9 * n,
+            means.len(),
+            covariances.len()
+        )));
+    }
+    let windows: Vec<StaticWindow> = (0..n)
+        .map(|k| {
+            let mean = [means[3 * k], means[3 * k + 1], means[3 * k + 2]];
+            let c = &covariances[9 * k..9 * k + 9];
+            StaticWindow {
+                start: 0,
+                end: counts[k] as usize,
+                duration_s: 0.0,
+                mean,
+                covariance: [[c[0], c[1], c[2]], [c[3], c[4], c[5]], [c[6], c[7], c[8]]],
+                position: None,
+                tilt_deg: 0.0,
+            }
+        })
+        .collect();
+    crate::calibration::check_finite(&windows.iter().map(|w| w.mean).collect::<Vec<_>>()).map_err(js_err)?;
+    let settings = PoseSettings { min_poses: min_poses as usize, deadband, ..Default::default() };
+    calibrate_poses(&windows, raw_per_g, &settings).map(|fit| AccelPosesFitJs { fit }).map_err(js_err)
+}
+
+/// The directions a spread of still poses should cover (faces, then corners), 3 values each.
+#[wasm_bindgen(js_name = poseTargetDirections)]
+pub fn pose_target_directions() -> Vec<f64> {
+    TARGET_DIRECTIONS.iter().flatten().copied().collect()
+}
+
+/// Their names ("Z up", "corner +x +y −z up").
+#[wasm_bindgen(js_name = poseTargetNames)]
+pub fn pose_target_names() -> Vec<String> {
+    (0..TARGET_DIRECTIONS.len()).map(accelerometer_poses::direction_name).collect()
+}
+
+/// Indices into `poseTargetNames()` of the directions none of the readings (3 values each, any
+/// unit) is within `COVERED_WITHIN_DEG` of.
+#[wasm_bindgen(js_name = missingPoseDirections)]
+pub fn missing_pose_directions(readings: &[f64]) -> Result<Vec<u32>, JsError> {
+    Ok(accelerometer_poses::missing_directions(&points(readings)?).into_iter().map(|i| i as u32).collect())
+}
+
 /// A gyroscope calibration: `calibrated_rad_s = (raw − offset) · radSPerRaw`.
 #[wasm_bindgen]
 pub struct GyroCalibrationJs {
@@ -196,6 +313,16 @@ impl MagCalibrationJs {
         self.quality.warnings()
     }
     /// Calibrate samples (3 per sample, raw unit).
+    /// The largest share of the full scale (raw unit, e.g. 32768 counts) the raw readings reach
+    /// on an axis, %, and the warning when it is above the limit ('' otherwise).
+    #[wasm_bindgen(js_name = rangeUsedPct)]
+    pub fn range_used_pct(&self, full_scale_raw: f64) -> f64 {
+        self.calibration.range_used_pct(full_scale_raw)
+    }
+    #[wasm_bindgen(js_name = rangeWarning)]
+    pub fn range_warning(&self, full_scale_raw: f64) -> String {
+        crate::calibration::quality::range_warning(self.range_used_pct(full_scale_raw)).unwrap_or_default()
+    }
     pub fn apply(&self, mag_raw: &[f64]) -> Vec<f64> {
         apply_all(mag_raw, |v| self.calibration.apply(v))
     }

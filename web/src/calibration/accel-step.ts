@@ -1,38 +1,58 @@
-// Step 2, the accelerometer: the module laid on each of its six faces in turn; each face is
-// recorded by itself once the module rested on it long enough (the calibration worker finds the
-// static windows and their positions), and the six-position fit runs when all six are in. A 3D
-// hint shows the next face.
+// Step 2, the accelerometer: still poses in any orientation, at least 12 spread over the sphere
+// (wasm-fusion's norm fit, accelerometer_poses.rs: no face has to be level). Each pose is recorded
+// by itself once the module has rested long enough in an orientation not recorded yet (the worker
+// finds the static windows); the fit runs from the twelfth pose on, again with every new one. The
+// step shows which directions (faces, corners) no pose has come near yet; a 3D hint shows the
+// next one.
 import { html, nothing } from 'lit-html';
 import { BoardView } from '../shared/board-view';
 import { setHook } from '../shared/test-hooks';
-import type { PositionBlock, WindowsResult } from './calibration-messages';
+import type { PoseCoverage, PositionBlock, WindowsResult } from './calibration-messages';
 import { fmt } from './review-verdict';
 import { RollingSamples } from './rolling-samples';
 import { button, type StepHost, type WizardStep } from './wizard-step';
 
-/** A position is recorded after the module has rested on it this long, s. */
-const POSITION_HOLD_S = 1.5;
+/** A pose is recorded after the module has rested in it this long, s. */
+export const POSE_HOLD_S = 1.5;
+/** Fewest poses the fit is run with (the norm fit's 9 unknowns and a margin to see a bad pose). */
+export const MIN_POSES = 12;
+/** A rest within this angle of a recorded pose is that pose again, °. */
+const SAME_POSE_DEG = 15;
 const ACC_BUFFER_S = 2.5;
 
-/** Sensor-to-ENU quaternions [w, x, y, z] of the six positions (named axis up), in the order of
- * wasm-fusion's positionNames(): Z up, Z down, Y up, Y down, X up, X down. */
-const S = Math.SQRT1_2;
-const POSE_HINTS: [number, number, number, number][] = [
-  [1, 0, 0, 0],
-  [0, 1, 0, 0],
-  [S, S, 0, 0],
-  [S, -S, 0, 0],
-  [S, 0, -S, 0],
-  [S, 0, S, 0],
-];
+type V3 = [number, number, number];
+const unit = (v: readonly number[]): V3 => {
+  const n = Math.hypot(v[0], v[1], v[2]) || 1;
+  return [v[0] / n, v[1] / n, v[2] / n];
+};
+const angleDeg = (a: V3, b: V3) => (Math.acos(Math.max(-1, Math.min(1, a[0] * b[0] + a[1] * b[1] + a[2] * b[2]))) * 180) / Math.PI;
+
+function meanOf(xyz: Float64Array): V3 {
+  const m: V3 = [0, 0, 0];
+  const n = xyz.length / 3;
+  for (let i = 0; i < xyz.length; i += 3) for (let k = 0; k < 3; k++) m[k] += xyz[i + k] / n;
+  return m;
+}
+
+/** Sensor-to-ENU quaternion [w, x, y, z] that puts the sensor direction `d` up (the hint). */
+function upQuaternion(d: V3): [number, number, number, number] {
+  // The shortest rotation taking d onto z: axis d × z, half-angle form.
+  const w = 1 + d[2];
+  if (w < 1e-6) return [0, 1, 0, 0];
+  const q: [number, number, number, number] = [w, d[1], -d[0], 0];
+  const n = Math.hypot(...q);
+  return q.map((v) => v / n) as [number, number, number, number];
+}
 
 export class AccelStep implements WizardStep {
   readonly id = 'accel';
   private readonly samples = new RollingSamples();
-  private positionNames: string[] = ['Z up', 'Z down', 'Y up', 'Y down', 'X up', 'X down'];
-  private positions: (PositionBlock | undefined)[] = [];
-  /** The module still rests on the position just recorded (not a duplicate). */
+  private poses: PositionBlock[] = [];
+  /** Unit direction of each pose's mean reading (raw counts; nominal within a few degrees). */
+  private directions: V3[] = [];
+  /** The module still rests in the pose just recorded. */
   private holdingRecorded = -1;
+  private coverage?: PoseCoverage;
   private error = '';
   private board?: BoardView;
 
@@ -45,13 +65,16 @@ export class AccelStep implements WizardStep {
   /** A new calibration. */
   reset(): void {
     this.samples.clear();
-    this.positions = [];
+    this.poses = [];
+    this.directions = [];
     this.holdingRecorded = -1;
+    this.coverage = undefined;
     this.error = '';
   }
 
   enter(): void {
     this.board ??= new BoardView(this.boardBox);
+    if (!this.coverage) void this.updateCoverage();
   }
 
   sample(tS: number, acc: Float32Array): void {
@@ -68,50 +91,64 @@ export class AccelStep implements WizardStep {
     let found: WindowsResult;
     try {
       found = await this.host.worker.request('windows', { t, acc, scales });
-    } catch (err) {
-      this.host.note = (err as Error).message;
-      return;
+    } catch {
+      // No static window in the buffer: the module is moving.
+      found = { windows: [], names: [] };
     }
-    this.positionNames = found.names;
     const w = found.windows.find((w) => w.end === t.length);
     const held = w ? t[w.end - 1] - t[w.start] : 0;
     if (!w || held < 0.3) {
       this.holdingRecorded = -1;
-      this.host.note = 'Put the module down on the face shown and keep it still.';
+      this.host.note = `Turn the module to a new orientation and hold it still for ${POSE_HOLD_S} s.`;
       return;
     }
-    if (w.position < 0) {
-      this.host.note = `Tilted by ${w.tiltDeg.toFixed(0)}° from the nearest face: lay it flat on one face.`;
+    const block = { position: -1, t: t.slice(w.start, w.end), acc: acc.slice(w.start * 3, w.end * 3) };
+    const d = unit(meanOf(block.acc));
+    const same = this.directions.findIndex((r) => angleDeg(r, d) < SAME_POSE_DEG);
+    if (same >= 0 && same === this.holdingRecorded) {
+      this.host.note = `Pose ${same + 1} recorded. ${this.nextHint()}`;
       return;
     }
-    const name = this.positionNames[w.position];
-    if (this.holdingRecorded === w.position) {
-      this.host.note = `${name} recorded. Turn the module onto the next face.`;
+    if (same >= 0) {
+      this.host.note = `This orientation is already recorded (pose ${same + 1}): turn the module at least ${SAME_POSE_DEG}° further.`;
       return;
     }
-    if (this.positions[w.position]) {
-      this.host.note = `${name} is already recorded: turn the module onto another face (or press Redo next to ${name}).`;
+    if (held < POSE_HOLD_S) {
+      this.host.note = `Hold still… ${held.toFixed(1)} of ${POSE_HOLD_S} s`;
       return;
     }
-    if (held < POSITION_HOLD_S) {
-      this.host.note = `${name}: hold still… ${held.toFixed(1)} s`;
-      return;
-    }
-    this.positions[w.position] = { position: w.position, t: t.slice(w.start, w.end), acc: acc.slice(w.start * 3, w.end * 3) };
-    this.holdingRecorded = w.position;
-    this.host.note = `${name} recorded.`;
-    await this.fitIfComplete();
+    this.poses.push(block);
+    this.directions.push(d);
+    this.holdingRecorded = this.poses.length - 1;
+    this.host.note = `Pose ${this.poses.length} recorded.`;
+    await this.updateCoverage();
+    await this.fitIfEnough();
     this.host.render();
   }
 
-  private async fitIfComplete(): Promise<void> {
+  private nextHint(): string {
+    const missing = this.coverage?.missing ?? [];
+    if (this.poses.length >= MIN_POSES && missing.length === 0) return 'Enough poses; more still improve the fit.';
+    return missing.length
+      ? `Next: ${missing[0]} (or any orientation not recorded yet).`
+      : 'Turn the module to another orientation not recorded yet.';
+  }
+
+  private async updateCoverage(): Promise<void> {
+    try {
+      this.coverage = await this.host.worker.request('pose-coverage', { means: this.directions.flat() });
+    } catch (err) {
+      this.host.note = (err as Error).message;
+    }
+  }
+
+  private async fitIfEnough(): Promise<void> {
     this.host.session.accel = undefined;
     this.error = '';
-    const blocks = this.positions.filter((p): p is PositionBlock => !!p);
     const { scales } = this.host.session;
-    if (blocks.length < 6 || !scales) return;
+    if (this.poses.length < MIN_POSES || !scales) return;
     try {
-      this.host.session.accel = await this.host.worker.request('accel', { blocks, scales });
+      this.host.session.accel = await this.host.worker.request('accel', { blocks: this.poses, scales });
     } catch (err) {
       this.error = (err as Error).message;
     }
@@ -122,32 +159,37 @@ export class AccelStep implements WizardStep {
   }
 
   act(verb: string, arg: string): boolean {
-    if (verb !== 'redo-position') return false;
-    this.positions[Number(arg)] = undefined;
+    if (verb !== 'remove-pose') return false;
+    const i = Number(arg);
+    this.poses.splice(i, 1);
+    this.directions.splice(i, 1);
     this.holdingRecorded = -1;
     this.host.session.accel = undefined;
     this.error = '';
-    this.host.render();
+    void this.updateCoverage()
+      .then(() => this.fitIfEnough())
+      .then(() => this.host.render());
     return true;
   }
 
   view() {
-    const done = this.positions.filter(Boolean).length;
-    setHook('calPositions', done);
-    const missing = this.positionNames.filter((_, i) => !this.positions[i]);
-    const next = POSE_HINTS.findIndex((_, i) => !this.positions[i]);
-    this.board?.setOrientation(...POSE_HINTS[Math.max(next, 0)]);
+    const done = this.poses.length;
+    setHook('calPoses', done);
     const a = this.host.session.accel;
-    return html`<h2>2. Accelerometer: six positions</h2>
-        <p>Lay the module on each face in turn and keep it still for ${POSITION_HOLD_S} s; the wizard records each face by itself. The 3D hint shows the next face: its blue, green or red arrow points up.</p>
-        <p class="progress-count"><strong data-role="positions">${done}/6</strong> positions${missing.length ? `; still to do: ${missing.join(', ')}` : ''}</p>
-        <ul class="positions">${this.positionNames.map(
-          (n, i) =>
-            html`<li class=${this.positions[i] ? 'done' : ''}>${this.positions[i] ? '✓' : '○'} ${n} ${this.positions[i] ? button(`redo-position:${i}`, 'Redo') : nothing}</li>`,
-        )}</ul>
+    const missing = this.coverage?.missing ?? [];
+    const next = this.coverage?.missingDirections[0];
+    if (next) this.board?.setOrientation(...upQuaternion(next));
+    const residual = (i: number) => (a?.residualsMg?.[i] !== undefined ? `${fmt(a.residualsMg[i], 1)} mg` : '');
+    const left = (i: number) => (a?.outliers?.includes(i) ? html` <strong class="warning">left out</strong>` : nothing);
+    return html`<h2>2. Accelerometer: still poses</h2>
+        <p>Hold the module still in at least ${MIN_POSES} different orientations, ${POSE_HOLD_S} s each, spread over all directions: each face up and down, and each corner up. Nothing has to be level or square: the fit only uses that gravity is 1 g. The 3D hint shows a direction still missing: the side pointing up.</p>
+        <p class="progress-count"><strong data-role="poses">${done}/${MIN_POSES}</strong> poses${missing.length ? `; no pose yet near: ${missing.join(', ')}` : '; every direction covered'}</p>
+        <ol class="positions">${this.poses.map(
+          (_, i) => html`<li class="done">${residual(i)}${left(i)} ${button(`remove-pose:${i}`, 'Remove')}</li>`,
+        )}</ol>
         ${
           a
-            ? html`<p data-role="accel-result">Fitted from ${a.windowsUsed} positions: residual ${fmt(a.residualRmsMg, 2)} mg rms; largest |g| error ${fmt(a.gErrorBeforePct, 2)} % before, <strong>${fmt(a.gErrorAfterPct, 3)} %</strong> after.</p>${a.warnings.map((w) => html`<p class="warning">${w}</p>`)}`
+            ? html`<p data-role="accel-result">Fitted from ${a.windowsUsed} poses: residual ${fmt(a.residualRmsMg, 2)} mg rms; |g| error at the poses ${fmt(a.gErrorBeforePct, 2)} % before, ${fmt(a.gErrorAfterPct, 3)} % after; <strong>worst over all directions ${fmt(a.worstPct, 3)} %</strong>.</p>${a.warnings.map((w) => html`<p class="warning">${w}</p>`)}`
             : nothing
         }
         ${this.error ? html`<p class="error" data-role="guidance">${this.error}</p>` : nothing}

@@ -10,8 +10,9 @@ export interface CountScales {
   radSPerRaw: number;
 }
 
-/** Samples of one accelerometer position, as captured. */
+/** Samples of one accelerometer position or still pose, as captured. */
 export interface PositionBlock {
+  /** One of the six faces (index into positionNames()), −1 for a pose in any orientation. */
   position: number;
   t: Float64Array;
   acc: Float64Array;
@@ -23,8 +24,11 @@ export interface CalibrationProtocol {
   gyro: { request: { gyr: Float64Array; scales: CountScales }; answer: GyroResult };
   /** Static windows of a stretch of accelerometer samples, and their positions. */
   windows: { request: { t: Float64Array; acc: Float64Array; scales: CountScales }; answer: WindowsResult };
-  /** The six-position fit over the captured blocks. */
-  accel: { request: { blocks: PositionBlock[]; scales: CountScales }; answer: AccelResult };
+  /** The accelerometer fit over the captured blocks: the norm fit over still poses (12 or more),
+   * or the six-face fit when `sixFace` (blocks of the six faces). */
+  accel: { request: { blocks: PositionBlock[]; scales: CountScales; sixFace?: boolean }; answer: AccelResult };
+  /** Which of the target directions (faces, corners) no pose (mean readings, 3 each) is near. */
+  'pose-coverage': { request: { means: number[] }; answer: PoseCoverage };
   /** The ellipsoid fit over the collected magnetometer points (and their coverage either way). */
   mag: { request: { mag: Float64Array }; answer: MagResult };
   /** The module's calibration block from the latest fits, with `current` (the block in force)
@@ -61,16 +65,37 @@ export interface WindowsResult {
   names: string[];
 }
 
+export interface PoseCoverage {
+  /** Names of the directions not covered ("Z up", "corner +x +y −z up"), faces first. */
+  missing: string[];
+  /** The same as unit vectors in sensor axes. */
+  missingDirections: [number, number, number][];
+}
+
 export interface AccelResult {
+  method: 'poses' | 'six-face';
   matrix: number[];
   sigmaG: number[];
   residualRmsMg: number;
   maxMagnitudeErrorMg: number;
   windowsUsed: number;
   warnings: string[];
-  /** Largest | |a| − 1 g | over the positions, % of 1 g: nominal scale, and calibrated. */
+  /** Largest | |a| − 1 g | over the poses used, % of 1 g: nominal scale, and calibrated. */
   gErrorBeforePct: number;
   gErrorAfterPct: number;
+  /** The worst | |a| − 1 g | over all directions, %: for the norm fit the larger of the poses'
+   * and the fit's predicted worst (3σ of its uncertainty); for the six-face fit the poses'. */
+  worstPct: number;
+  /** Where that worst is (unit vector, sensor axes), for the norm fit. */
+  worstDirection?: number[];
+  /** |calibrated mean| − 1 g of every pose, mg (norm fit). */
+  residualsMg?: number[];
+  /** Poses left out as outliers (indices into the blocks). */
+  outliers?: number[];
+  /** Directions no pose is near (names). */
+  missingDirections?: string[];
+  /** Unit mean readings of the poses used, to check the module later in a pose not used. */
+  poseDirections?: number[][];
 }
 
 export interface MagFit {

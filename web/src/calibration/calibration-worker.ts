@@ -8,12 +8,16 @@ import init, {
   type AccelCalibrationJs,
   CalibrationSetJs,
   calibrateAccelerometer,
+  calibrateAccelerometerPoses,
   calibrateGyroscope,
   calibrateMagnetometer,
   findStaticWindows,
   type GyroCalibrationJs,
   LiveSession,
   type MagCalibrationJs,
+  missingPoseDirections,
+  poseTargetDirections,
+  poseTargetNames,
   positionNames,
   sphereCellCentres,
   sphereCellsHit,
@@ -26,6 +30,7 @@ import type {
   GyroResult,
   LogResult,
   MagResult,
+  PoseCoverage,
   PositionBlock,
   SensorRanges,
   WindowsResult,
@@ -66,7 +71,73 @@ function mean3(xyz: Float64Array): [number, number, number] {
   return m;
 }
 
-function accel(blocks: PositionBlock[], scales: CountScales): AccelResult {
+/** Fewest still poses the norm fit is run with (as the wizard's step asks). */
+const MIN_POSES = 12;
+
+/** Largest | |a| − 1 g | over the blocks' means: nominal scale (`rawPerG`) and calibrated. */
+function blockErrors(blocks: PositionBlock[], scales: CountScales, fit: { apply(v: Float64Array): Float64Array }) {
+  let before = 0;
+  let after = 0;
+  for (const b of blocks) {
+    const m = mean3(b.acc);
+    before = Math.max(before, Math.abs(Math.hypot(...m) / scales.rawPerG - 1));
+    const c = fit.apply(Float64Array.from(m));
+    after = Math.max(after, Math.abs(Math.hypot(c[0], c[1], c[2]) - 1));
+  }
+  return { before: before * 100, after: after * 100 };
+}
+
+/** The norm fit over still poses in any orientation (accelerometer_poses.rs). */
+function accelPoses(blocks: PositionBlock[], scales: CountScales): AccelResult {
+  const n = blocks.length;
+  const means = new Float64Array(3 * n);
+  const covariances = new Float64Array(9 * n);
+  const counts = new Uint32Array(n);
+  blocks.forEach((b, k) => {
+    const m = mean3(b.acc);
+    const len = b.acc.length / 3;
+    means.set(m, 3 * k);
+    counts[k] = len;
+    for (let i = 0; i < b.acc.length; i += 3)
+      for (let r = 0; r < 3; r++)
+        for (let c = 0; c < 3; c++) covariances[9 * k + 3 * r + c] += ((b.acc[i + r] - m[r]) * (b.acc[i + c] - m[c])) / len;
+  });
+  // No dead band for the accelerometer: it would zero the small components of a tilted module.
+  const poses = calibrateAccelerometerPoses(means, covariances, counts, scales.rawPerG, MIN_POSES, false);
+  try {
+    const [rms, maxMag, used, predicted] = poses.quality();
+    const outliers = Array.from(poses.outliers());
+    const kept = blocks.filter((_, i) => !outliers.includes(i));
+    const { before, after } = blockErrors(kept, scales, poses);
+    accelFit = replace(accelFit, poses.asCalibration());
+    return {
+      method: 'poses',
+      matrix: Array.from(poses.matrix()),
+      sigmaG: Array.from(poses.sigmaG()),
+      residualRmsMg: rms,
+      maxMagnitudeErrorMg: maxMag,
+      windowsUsed: used,
+      warnings: poses.warnings(),
+      gErrorBeforePct: before,
+      gErrorAfterPct: after,
+      worstPct: Math.max(after, predicted),
+      worstDirection: Array.from(poses.worstDirection()),
+      residualsMg: Array.from(poses.residualsMg()),
+      outliers,
+      missingDirections: poses.missingDirections(),
+      poseDirections: kept.map((b) => {
+        const m = mean3(b.acc);
+        const l = Math.hypot(...m);
+        return m.map((v) => v / l);
+      }),
+    };
+  } finally {
+    poses.free();
+  }
+}
+
+/** The paper's six-face fit over blocks of the six faces. */
+function accelSixFace(blocks: PositionBlock[], scales: CountScales): AccelResult {
   const length = blocks.reduce((n, b) => n + b.t.length, 0);
   const t = new Float64Array(length);
   const acc = new Float64Array(length * 3);
@@ -81,29 +152,40 @@ function accel(blocks: PositionBlock[], scales: CountScales): AccelResult {
     at += b.t.length;
     offset = t[at - 1] + 1;
   }
-  // No dead band for the accelerometer: it would zero the small components of a tilted module.
   const fit = calibrateAccelerometer(t, acc, scales.rawPerG, true, false);
   accelFit = replace(accelFit, fit);
   const [rms, maxMag, used] = fit.quality();
-  let before = 0;
-  let after = 0;
-  for (const b of blocks) {
-    const m = mean3(b.acc);
-    before = Math.max(before, Math.abs(Math.hypot(...m) / scales.rawPerG - 1));
-    const c = fit.apply(Float64Array.from(m));
-    after = Math.max(after, Math.abs(Math.hypot(c[0], c[1], c[2]) - 1));
-  }
+  const { before, after } = blockErrors(blocks, scales, fit);
   return {
+    method: 'six-face',
     matrix: Array.from(fit.matrix()),
     sigmaG: Array.from(fit.sigmaG()),
     residualRmsMg: rms,
     maxMagnitudeErrorMg: maxMag,
     windowsUsed: used,
     warnings: fit.warnings(),
-    gErrorBeforePct: before * 100,
-    gErrorAfterPct: after * 100,
+    gErrorBeforePct: before,
+    gErrorAfterPct: after,
+    worstPct: after,
   };
 }
+
+function accel(blocks: PositionBlock[], scales: CountScales, sixFace = false): AccelResult {
+  return sixFace ? accelSixFace(blocks, scales) : accelPoses(blocks, scales);
+}
+
+function poseCoverage(means: number[]): PoseCoverage {
+  const names = poseTargetNames();
+  const directions = poseTargetDirections();
+  const missing = Array.from(missingPoseDirections(Float64Array.from(means)));
+  return {
+    missing: missing.map((i) => names[i]),
+    missingDirections: missing.map((i) => [directions[3 * i], directions[3 * i + 1], directions[3 * i + 2]]),
+  };
+}
+
+/** Full scale of the magnetometer's signed 16-bit counts. */
+const MAG_FULL_SCALE_COUNTS = 32768;
 
 function mag(points: Float64Array): MagResult {
   try {
@@ -125,7 +207,8 @@ function mag(points: Float64Array): MagResult {
         hardIronPctOfField: q[4],
         pointsUsed: q[5],
         outliersRemoved: q[6],
-        warnings: fit.warnings(),
+        // The magnetometer's counts are 16-bit whatever the range: full scale 32768.
+        warnings: [...fit.warnings(), fit.rangeWarning(MAG_FULL_SCALE_COUNTS)].filter(Boolean),
         calibrated,
       },
       cells: sphereCellsHit(calibrated),
@@ -227,10 +310,11 @@ function fromLog(bytes: ArrayBuffer, wantedNode: number | null): LogResult {
     problems.push(`Gyroscope: ${message(err)}`);
   }
   try {
-    const blocks = found
-      .filter((w) => w.position >= 0)
-      .map((w) => ({ position: w.position, t: tt.slice(w.start, w.end), acc: aa.slice(w.start * 3, w.end * 3) }));
-    accelResult = accel(blocks, scales);
+    const blocks = found.map((w) => ({ position: w.position, t: tt.slice(w.start, w.end), acc: aa.slice(w.start * 3, w.end * 3) }));
+    // A log of the six faces only (the earlier wizard's procedure) has too few poses for the
+    // norm fit: the six-face fit then, over the windows that are faces.
+    const faces = blocks.filter((b) => b.position >= 0);
+    accelResult = blocks.length >= MIN_POSES ? accel(blocks, scales) : accel(faces, scales, true);
   } catch (err) {
     accelFit = replace(accelFit, undefined);
     problems.push(`Accelerometer: ${message(err)}`);
@@ -257,12 +341,13 @@ serveRequests<CalibrationProtocol>(
     windows: (r) => windows(r.t, r.acc, r.scales),
     accel: (r) => {
       try {
-        return accel(r.blocks, r.scales);
+        return accel(r.blocks, r.scales, r.sixFace);
       } catch (err) {
         accelFit = replace(accelFit, undefined);
         throw err;
       }
     },
+    'pose-coverage': (r) => poseCoverage(r.means),
     mag: (r) => mag(r.mag),
     block: (r) => block(r.serial, r.ranges, r.current, r.currentFlags),
     import: (r) => importJson(r.json, r.current, r.currentFlags),

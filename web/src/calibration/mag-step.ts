@@ -88,7 +88,7 @@ export class MagStep implements WizardStep {
 
   view() {
     return html`<h2>3. Magnetometer</h2>
-        <p>Away from metal and magnets, turn the module slowly in all directions — every face up, every edge towards north — until the sphere on the right is green all over. Left: the raw points and the fitted ellipsoid; right: the calibrated points on the unit sphere.</p>
+        <p>Away from metal and magnets, turn the module slowly in all directions — every face up, every edge towards north — until every figure below passes (coverage ≥ ${MAG_PASS.coveragePct} % of the sphere on the right, fit error, |B| spread). Left: the raw points and the fitted ellipsoid; right: the calibrated points on the unit sphere.</p>
         <p>${this.collecting ? button('mag-stop', 'Pause') : button('mag-start', 'Collect')} ${button('mag-clear', 'Clear points')} ${button('skip', 'Skip (keep the module’s)')} ${button('next', 'Next', !this.host.session.mag?.fit)}</p>`;
   }
 
@@ -99,7 +99,9 @@ export class MagStep implements WizardStep {
     const verdict = (ok: boolean) => html`<span class=${ok ? 'pass' : 'fail'}>${ok ? 'pass' : 'not yet'}</span>`;
     const pass = magPasses(f);
     setHook('calMagPass', pass);
-    const count = html`<p>${this.points.count} points${this.points.full ? ' (enough)' : ''}; coverage ${cells} % of the sphere.</p>`;
+    // Before the first fit the centre is not known: the coverage is about the points' mean, which
+    // a lopsided cloud overstates; from the first fit on it is about the fitted centre.
+    const count = html`<p>${this.points.count} points${this.points.full ? ' (enough)' : ''}; coverage ${cells} % of the sphere${f ? '' : " (about the points' mean until the first fit)"}.</p>`;
     if (f) {
       const ok = magFigures(f);
       return html`${count}<table class="coefficients" data-role="mag-figures"><tr><th>figure</th><th>value</th><th>needed</th><th></th></tr>

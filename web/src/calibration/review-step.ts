@@ -32,7 +32,9 @@ export class ReviewStep implements WizardStep {
     const kept = (i: number) => (b.sections[i] ? nothing : html` <span class="muted">(kept from the module)</span>`);
     const k = (section: BlockSection) => blockSection(b.coefficients, section);
     const before = accel
-      ? html`<p>|g| error, worst face: ${fmt(accel.gErrorBeforePct, 2)} % before → ${fmt(accel.gErrorAfterPct, 3)} % after.</p>`
+      ? accel.method === 'poses'
+        ? html`<p>|g| error at the ${accel.windowsUsed} poses: ${fmt(accel.gErrorBeforePct, 2)} % before → ${fmt(accel.gErrorAfterPct, 3)} % after; worst over all directions: ${fmt(accel.worstPct, 3)} % after.</p>`
+        : html`<p>|g| error, worst face: ${fmt(accel.gErrorBeforePct, 2)} % before → ${fmt(accel.gErrorAfterPct, 3)} % after.</p>`
       : nothing;
     const magBefore = mag?.fit
       ? html`<p>|B| spread: ${fmt(mag.fit.spreadBeforePct, 2)} % before → ${fmt(mag.fit.spreadAfterPct, 2)} % after.</p>`

@@ -1,11 +1,12 @@
 // The review's verdict on a calibration, in plain words, from the fits' figures: what passes
-// (the accelerometer's |g| on every face, the magnetometer's coverage, fit error and |B| spread),
+// (the accelerometer's |g| in every direction, the magnetometer's coverage, fit error and |B| spread),
 // what is only usable with care, and what the file holds. Pure: no DOM, no worker.
 import type { AccelResult, GyroResult, MagFit } from './calibration-messages';
 
 /** What the magnetometer step asks for (docs/calibration.md, "The wizard"). */
 export const MAG_PASS = { coveragePct: 75, fitErrorPct: 3, spreadAfterPct: 1.5 };
-/** The largest | |a| − 1 g | over the six faces after calibration that passes, % of 1 g. */
+/** The largest | |a| − 1 g | after calibration that passes, % of 1 g: over all directions for the
+ * norm fit over still poses, over the six faces for the six-face fit. */
 export const ACC_PASS_G_ERROR_PCT = 0.3;
 
 /** A figure for the user: fixed digits, '–' when it is not a number. */
@@ -50,9 +51,20 @@ export function reviewVerdict({ gyro, gyroRadSPerRaw, accel, mag: f, sections }:
   const problems: string[] = [];
   const good: string[] = [];
   if (accel) {
-    if (accel.gErrorAfterPct > ACC_PASS_G_ERROR_PCT)
-      problems.push(`|g| is still off by ${fmt(accel.gErrorAfterPct, 2)} % in some position`);
-    else good.push(`|g| within ${fmt(accel.gErrorAfterPct, 2)} % of 1 g on every face (was ${fmt(accel.gErrorBeforePct, 1)} %)`);
+    if (accel.method === 'poses') {
+      // The norm fit's worst is over all directions (its residuals and the spread of the poses);
+      // its own warnings say where and what to add.
+      if (accel.worstPct <= ACC_PASS_G_ERROR_PCT)
+        good.push(
+          `|g| within ${fmt(accel.worstPct, 2)} % of 1 g in every direction (from ${accel.windowsUsed} poses; ${fmt(accel.gErrorBeforePct, 1)} % before)`,
+        );
+      else if (accel.warnings.length === 0) problems.push(`|g| may be off by up to ${fmt(accel.worstPct, 2)} % in some direction`);
+    } else if (accel.gErrorAfterPct > ACC_PASS_G_ERROR_PCT)
+      problems.push(`|g| is still off by ${fmt(accel.gErrorAfterPct, 2)} % on some face`);
+    else
+      good.push(
+        `|g| within ${fmt(accel.gErrorAfterPct, 2)} % of 1 g on the six faces (was ${fmt(accel.gErrorBeforePct, 1)} %; between the faces it may be worse unless they were level)`,
+      );
     problems.push(...accel.warnings);
   }
   if (f) {

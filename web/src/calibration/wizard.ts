@@ -329,7 +329,7 @@ export class CalibrationWizard implements Tab, StepHost {
       if (s.serial && String(channel.info.serial) !== s.serial)
         log(`Note: this calibration was made for module ${s.serial}; sending it to ${String(channel.info.serial)}.`);
       if (channel !== this.channel) this.attach(channel);
-      const g = await sendAndVerify(channel, block, s.current.calSeq, log);
+      const g = await sendAndVerify(channel, block, s.current.calSeq, log, undefined, s.accel?.poseDirections);
       setHook('calLiveG', g.mean.toFixed(5));
     } catch (err) {
       state = `not sent: ${(err as Error).message}`;

@@ -37,8 +37,8 @@ export interface PageHooks {
   liveRecordingError: string;
   // Calibration
   calStep: 'idle' | 'gyro' | 'accel' | 'mag' | 'review' | 'send';
-  /** Accelerometer positions recorded (0–6). */
-  calPositions: number;
+  /** Accelerometer still poses recorded. */
+  calPoses: number;
   /** The magnetometer fit passes every figure. */
   calMagPass: boolean;
   /** Sent, read back, saved and checked; or not. */
