@@ -79,14 +79,18 @@ function tiltedPoses(): number[][] {
   ];
   for (const x of [c, -c]) for (const y of [c, -c]) for (const z of [c, -c]) up.push([x, y, z]);
   return up.map((d, i) => {
-    // The shortest rotation taking sensor direction d onto earth z (axis d × z).
-    const w = 1 + d[2];
-    const q = w < 1e-6 ? [0, 1, 0, 0] : [w, d[1], -d[0], 0];
-    const n = Math.hypot(...q);
-    const level = q.map((v) => v / n);
     const a = (i * 2.4) % (2 * Math.PI);
-    return qmul(quatFromAxisAngle([Math.cos(a), Math.sin(a), 0], 3 + (i % 3)), level);
+    return qmul(quatFromAxisAngle([Math.cos(a), Math.sin(a), 0], 3 + (i % 3)), poseWithUp(d));
   });
+}
+
+/** The sensor-to-earth pose with sensor direction `d` (unit) up: the shortest rotation taking d
+ * onto earth z (axis d × z). */
+function poseWithUp(d: readonly number[]): number[] {
+  const w = 1 + d[2];
+  const q = w < 1e-6 ? [0, 1, 0, 0] : [w, d[1], -d[0], 0];
+  const n = Math.hypot(...q);
+  return q.map((v) => v / n);
 }
 
 /** Random unit quaternions (deterministic). */
@@ -192,7 +196,8 @@ describe('calibration wizard with the firmware in QEMU', () => {
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-4-review.png') });
 
     // The live check after sending is made in an orientation none of the poses had.
-    await sendToDevice(bridge.url, pose(quatFromAxisAngle([1, 2, 3], 70)));
+    // (+x and a little +y up: 27° from the X-up face, 39° from the nearest corners.)
+    await sendToDevice(bridge.url, pose(poseWithUp([2 / Math.sqrt(5), 1 / Math.sqrt(5), 0])));
     await page.click('#cal-panel [data-action=send]');
     await page.waitForSelector('body[data-cal-sent]', { timeout: 30_000 });
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-5-sent.png') });
