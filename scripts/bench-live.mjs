@@ -160,18 +160,7 @@ async function measureLimb(qemu) {
         new Promise((done) => {
           const limb = window.margLimbs.liveLimb;
           limb.latenciesMs.length = 0;
-          // The worker's share: request → pose back, per pose.
-          const roundTripsMs = [];
-          const client = limb.client;
-          const request = client.request.bind(client);
-          client.request = (type, body, options) => {
-            if (type !== 'live-pose') return request(type, body, options);
-            const t0 = performance.now();
-            return request(type, body, options).then((r) => {
-              roundTripsMs.push(performance.now() - t0);
-              return r;
-            });
-          };
+          limb.poseMs.length = 0;
           const poses0 = limb.posesDrawn;
           let frames = 0;
           const start = performance.now();
@@ -183,7 +172,7 @@ async function measureLimb(qemu) {
             const q = (p) => l[Math.min(l.length - 1, Math.floor(p * l.length))];
             // The modules' rates from the limb's own tracks (the Live tab's list is not drawn while hidden).
             const rates = limb.tracks.map((t) => `${(t.window(t.latestS - 2, Infinity).tS.length / 2).toFixed(0)} Hz`);
-            const rt = roundTripsMs.sort((a, b) => a - b);
+            const rt = [...limb.poseMs].sort((a, b) => a - b);
             done({
               fps: frames / s,
               posesPerS: (limb.posesDrawn - poses0) / s,
@@ -191,7 +180,7 @@ async function measureLimb(qemu) {
               p95: q(0.95),
               count: l.length,
               rates,
-              roundTripMs: rt[Math.floor(rt.length / 2)],
+              poseMs: rt[Math.floor(rt.length / 2)],
             });
           };
           requestAnimationFrame(tick);
@@ -211,7 +200,7 @@ async function measureLimb(qemu) {
     console.log(`| limb poses drawn | ${result.posesPerS.toFixed(1)} /s | |`);
     console.log(`| bytes reach the page → limb drawn, median | ${result.median.toFixed(1)} ms | ≤ 25 ms |`);
     console.log(`| same, 95th percentile | ${result.p95.toFixed(1)} ms | |`);
-    console.log(`| of which the limbs worker (pose asked → back), median | ${result.roundTripMs.toFixed(1)} ms | |`);
+    console.log(`| of which computing the pose on the page, median | ${result.poseMs.toFixed(2)} ms | |`);
     console.log(`| poses measured | ${result.count} | |`);
   } finally {
     await app?.close();

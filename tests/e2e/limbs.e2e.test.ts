@@ -29,6 +29,7 @@ describe('Limbs view in headless Chromium', () => {
     const facingDeg = 34.4;
     await page.click('#tab-limbs');
     await page.selectOption('#limb-kind', 'lower');
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.fill('#limb-facing', String(facingDeg));
     await page.setInputFiles(
       '#limb-open',
@@ -79,13 +80,17 @@ describe('Limbs view in headless Chromium', () => {
       return { flexion: Number(m[1]), adduction: Number(m[2]) };
     };
     // Each module's own heading (the hinge constraints would not need the facing direction).
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.selectOption('#limb-heading', 'modules');
-    // The subject faced 34.4°; tell the view 0°.
+    // The subject faced 34.4°; tell the view 0°, and align from the still pose alone.
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.fill('#limb-facing', '0');
+    await page.uncheck('#limb-flexions-auto');
     await page.click('#limb-analyse');
     await page.waitForSelector('body[data-limbs=limb]', { timeout: 90_000 });
     const wrong = await knee();
     expect(Math.abs(wrong.adduction)).toBeGreaterThan(10);
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.fill('#limb-flexions', '3-6,6-9,9-12');
     await page.click('#limb-analyse');
     await page.waitForSelector('body[data-limbs=limb]', { timeout: 90_000 });
@@ -96,7 +101,9 @@ describe('Limbs view in headless Chromium', () => {
     expect(Math.abs(refined.adduction)).toBeLessThan(3);
     await page.locator('.limb-main').screenshot({ path: join(SCREENSHOT_DIR, 'limbs-refined.png') });
     // The same, with the flexions found in the recording instead of typed.
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.fill('#limb-flexions', '');
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.check('#limb-flexions-auto');
     await page.click('#limb-analyse');
     await page.waitForSelector('body[data-limbs=limb]', { timeout: 90_000 });
@@ -109,6 +116,7 @@ describe('Limbs view in headless Chromium', () => {
     const auto = await knee();
     expect(auto.flexion).toBeGreaterThan(55);
     expect(Math.abs(auto.adduction)).toBeLessThan(3);
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.uncheck('#limb-flexions-auto');
   });
 
@@ -130,6 +138,7 @@ describe('Limbs view in headless Chromium', () => {
 
   it('gives the gait of a shank module when told it is on the shank', async () => {
     const { page } = app;
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.selectOption('#limb-gait-segment', 'shank');
     await page.setInputFiles('#limb-open', [join(dir, 'shank_walk.csv')]);
     await page.waitForSelector('body[data-limbs=gait]', { timeout: 90_000 });
@@ -142,6 +151,7 @@ describe('Limbs view in headless Chromium', () => {
     expect(cells[2]).toBe('–');
     expect(cells[3]).toBe('–');
     await page.locator('#limb-gait').screenshot({ path: join(SCREENSHOT_DIR, 'limbs-shank-gait.png') });
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.selectOption('#limb-gait-segment', 'foot');
     expect(app.consoleErrors).toEqual([]);
   });

@@ -74,6 +74,7 @@ export async function alignLiveArm(page, bridges) {
   await page.click('#tab-limbs');
   await page.selectOption('#limb-source', 'live');
   await page.selectOption('#limb-kind', 'upper');
+  if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
   await page.fill('#limb-facing', String(FACING_DEG));
   await page.dispatchEvent('#limb-facing', 'change');
   // One module per segment, by the link it came on.

@@ -99,6 +99,7 @@ describe('live limb from three QEMU modules', () => {
     const { page } = app;
     await page.click('#tab-limbs');
     // Told east instead of north: the elbow's flexion axis is taken for the anterior axis.
+    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.fill('#limb-facing', '0');
     await page.dispatchEvent('#limb-facing', 'change');
     await expect

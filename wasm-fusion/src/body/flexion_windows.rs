@@ -38,7 +38,7 @@ impl FlexionSearch {
 }
 
 /// Moving RMS of `rate` over a centred window of `width_s` (samples at times `t_s`).
-fn moving_rms(t_s: &[f64], rate: &[f64], width_s: f64) -> Vec<f64> {
+pub(crate) fn moving_rms(t_s: &[f64], rate: &[f64], width_s: f64) -> Vec<f64> {
     let mut sum_sq = vec![0.0; rate.len() + 1];
     for (i, r) in rate.iter().enumerate() {
         sum_sq[i + 1] = sum_sq[i] + r * r;

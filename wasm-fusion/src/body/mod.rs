@@ -3,6 +3,7 @@
 //! * [`anthropometry`], [`segment_chain`]: the three-segment limb model and forward kinematics;
 //! * [`sensor_alignment`]: module-to-segment alignment from a reference pose and a hinge movement;
 //!   [`flexion_windows`]: where in a session each joint flexed alone (for that refinement);
+//!   [`still_window`]: where its modules held the reference pose;
 //! * [`joint_angles`]: ISB-like joint angles;
 //! * [`joint_axis`], [`hinge_heading`], [`limb_heading`]: hinge axes from the gyroscopes, the
 //!   relative heading of adjacent segments from them, and the limb aligned and corrected with
@@ -35,5 +36,6 @@ pub mod sagittal_axis;
 pub mod segment_chain;
 pub mod sensor_alignment;
 pub mod session_csv;
+pub mod still_window;
 pub mod track_resample;
 pub mod zero_phase_lowpass;

@@ -18,6 +18,7 @@ use crate::body::limb_heading::{ConstrainedLimb, LimbHeadingSettings, ModuleInpu
 use crate::body::limb_session::{LimbSession, ModuleSample};
 use crate::body::segment_chain::{Limb, SegmentChain, Side};
 use crate::body::session_csv::{gait_events_csv, joint_angles_csv};
+use crate::body::still_window::{find_still_window, still_rates_rad_s, StillSearch};
 use crate::body::track_resample::resample_track;
 use crate::filters::{flags, SampleSeries};
 use crate::json::Json;
@@ -151,6 +152,37 @@ pub fn find_flexion_windows_js(limb_name: &str, from_s: f64, tracks: &ModuleTrac
     Ok(vec![a0, b0, a1, b1, a2, b2])
 }
 
+/// The three modules' angular rates |ω|, rad/s, at module 0's times from `from_s` on.
+fn rate_norms(tracks: &ModuleTracks, from_s: f64) -> Result<(Vec<f64>, [Vec<f64>; 3]), JsError> {
+    let modules = tracks.three()?;
+    let t0 = &modules[0].t_s;
+    let times = t0[t0.partition_point(|&t| t < from_s)..].to_vec();
+    let mut norms: [Vec<f64>; 3] = Default::default();
+    for (k, m) in modules.iter().enumerate() {
+        norms[k] = m.samples_at(&times)?.iter().map(|s| nalgebra::Vector3::from(s.1).norm()).collect();
+    }
+    Ok((times, norms))
+}
+
+/// Where the three modules of a limb ("upper" or "lower") first held still together after
+/// `from_s`, for `fromReferencePose`: `[from, to]`, s. Needs the gyroscopes. The error names the
+/// module that moved most.
+#[wasm_bindgen(js_name = findStillWindow)]
+pub fn find_still_window_js(limb_name: &str, from_s: f64, tracks: &ModuleTracks) -> Result<Vec<f64>, JsError> {
+    let (times, n) = rate_norms(tracks, from_s)?;
+    let (a, b) =
+        find_still_window(limb(limb_name)?, &times, [&n[0], &n[1], &n[2]], &StillSearch::from(from_s)).map_err(err)?;
+    Ok(vec![a, b])
+}
+
+/// RMS angular rate of each module over `[from_s, to_s]`, rad/s, proximal first (how still each
+/// held a reference pose; `StillSearch`'s 0.15 rad/s is still).
+#[wasm_bindgen(js_name = stillRatesRadS)]
+pub fn still_rates_rad_s_js(from_s: f64, to_s: f64, tracks: &ModuleTracks) -> Result<Vec<f64>, JsError> {
+    let (times, n) = rate_norms(tracks, from_s)?;
+    Ok(still_rates_rad_s(&times, [&n[0], &n[1], &n[2]], from_s, to_s).to_vec())
+}
+
 /// A limb: chain, module alignment, and tracks turned into angles and positions.
 #[wasm_bindgen]
 pub struct LimbSessionJs {
@@ -236,7 +268,8 @@ impl LimbSessionJs {
 /// (`body::limb_heading`: 6D modules, or 9D in a disturbed field), at the times `at_s` (module
 /// 0's samples where every filter has started): the reference pose `from_s`–`to_s`;
 /// `flexions_s` empty, or six values `[from, to]` per joint where each flexed alone, or
-/// `find_flexions` to find them (on the heading-corrected tracks); `lengths_m` empty or three.
+/// `find_flexions` to find them (on the heading-corrected tracks; one not found is a warning and
+/// the limb is not refined); `lengths_m` empty or three.
 /// The track's `headingReportJson()` says per joint where its heading comes from, per module
 /// how disturbed its field was, and the warnings.
 #[wasm_bindgen(js_name = analyseConstrainedLimb)]
@@ -291,20 +324,22 @@ pub fn analyse_constrained_limb(
         .map_err(err)
     };
     let mut constrained = analyse(None)?;
+    // A flexion that was looked for and not found is a warning, not a failure: the limb without
+    // the refinement is still drawn, and the warning names the joint that did not move.
+    let mut not_found = None;
     let windows = match flexions_s {
         _ if find_flexions => {
             let corrected = constrained.corrected_tracks([0, 1, 2].map(|k| &orientation[k][..]));
             let with_gyr: Vec<Vec<ModuleSample>> =
                 (0..3).map(|k| corrected[k].iter().copied().zip(gyr[k].iter().copied()).collect()).collect();
-            Some(
-                find_flexion_windows(
-                    limb,
-                    at_s,
-                    [&with_gyr[0][..], &with_gyr[1][..], &with_gyr[2][..]],
-                    &FlexionSearch::from(to_s),
-                )
-                .map_err(err)?,
+            find_flexion_windows(
+                limb,
+                at_s,
+                [&with_gyr[0][..], &with_gyr[1][..], &with_gyr[2][..]],
+                &FlexionSearch::from(to_s),
             )
+            .map_err(|e| not_found = Some(e))
+            .ok()
         }
         [] => None,
         [a0, b0, a1, b1, a2, b2] => Some([(*a0, *b0), (*a1, *b1), (*a2, *b2)]),
@@ -313,6 +348,7 @@ pub fn analyse_constrained_limb(
     if windows.is_some() {
         constrained = analyse(windows)?;
     }
+    constrained.warnings.extend(not_found);
     let segments: Vec<[Orientation; 3]> = (0..at_s.len())
         .map(|i| constrained.segments_at([&orientation[0][i], &orientation[1][i], &orientation[2][i]], i))
         .collect();

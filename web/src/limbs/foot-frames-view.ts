@@ -2,6 +2,7 @@
 // offsets along a line, seen from the side (forward to the right, up), so the heel strike, foot
 // flat, push-off and swing show as the frames tilting and turning.
 import * as THREE from 'three';
+import { AXIS_COLOURS_HEX } from '../shared/axis-colours';
 import { newRenderer } from '../shared/webgl-renderer';
 import type { GaitData } from './limb-messages';
 
@@ -9,7 +10,7 @@ import type { GaitData } from './limb-messages';
 export const FRAME_STEP_S = 0.05;
 const SPACING = 0.1;
 const AXIS = 0.12;
-const AXIS_COLOURS = [0xd62728, 0x2ca02c, 0x1f77b4];
+const AXIS_COLOURS = AXIS_COLOURS_HEX;
 
 type V3 = [number, number, number];
 const cross = (a: V3, b: V3): V3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];

@@ -9,12 +9,17 @@ type RecordingJs = Limbs.RecordingJs;
 
 /** The filter the limb and the foot are fused with (9D when the modules have magnetometers). */
 export const FILTER = 'robust';
+/** The still pose is looked for from this time on, s (the filters' first samples are not settled). */
+const STILL_SEARCH_FROM_S = 0.5;
+/** The timeline has at most this many points per module. */
+const TIMELINE_POINTS = 2000;
 
 /** Analyse an opened session: a limb from three modules, gait from the foot (or the only module). */
-export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: LimbOptions): LimbResult {
+export function analyseSession(wasm: LimbsModule, rec: RecordingJs, given: LimbOptions): LimbResult {
+  let options = given;
   const n = rec.moduleCount;
   const moduleNames = Array.from({ length: n }, (_, i) => `${rec.fileName(i)}${rec.nodeId(i) >= 0 ? ` node ${rec.nodeId(i)}` : ''}`);
-  const result: LimbResult = { moduleNames };
+  const result: LimbResult = { moduleNames, timeline: n ? rateTimeline(rec) : undefined };
   const t = (i: number) => rec.tS(i);
   const q = (i: number) => rec.trackQuaternions(i, FILTER);
   if (n >= 3) {
@@ -32,11 +37,29 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
         );
         const joints = options.heading === 'joints';
         if (joints) for (const [k, m] of [a, b, c].entries()) tracks.setFilterFlags(k, rec.trackFlags(m, FILTER));
-        const windows = joints
-          ? options.flexionsS
-          : options.flexionsS === 'auto'
-            ? foundWindows(wasm, tracks, options.limb, options.referenceToS)
-            : options.flexionsS;
+        if (options.referenceAuto) {
+          // The filters' first half second is not settled: the pose is looked for after it.
+          let found: Float64Array | number[];
+          try {
+            found = wasm.findStillWindow(options.limb, STILL_SEARCH_FROM_S, tracks);
+          } catch (e) {
+            result.stillError = (e as Error).message;
+            throw e;
+          }
+          options = { ...options, referenceFromS: found[0], referenceToS: found[1] };
+        }
+        result.referenceWindowS = [options.referenceFromS, options.referenceToS];
+        result.stillRatesRadS = Array.from(wasm.stillRatesRadS(options.referenceFromS, options.referenceToS, tracks));
+        let windows = options.flexionsS;
+        if (!joints && windows === 'auto') {
+          try {
+            windows = foundWindows(wasm, tracks, options.limb, options.referenceToS);
+          } catch (e) {
+            // Not refined; the limb is still drawn from the still pose.
+            result.flexionError = (e as Error).message;
+            windows = undefined;
+          }
+        }
         if (Array.isArray(windows) && windows.length && windows.length !== 3)
           throw new Error('give a flexion window for each of the three joints (or none)');
         if (!joints) {
@@ -129,6 +152,30 @@ export function analyseSession(wasm: LimbsModule, rec: RecordingJs, options: Lim
     }
   }
   return result;
+}
+
+/** Each module's |ω| on module 0's time axis, the largest of each of TIMELINE_POINTS stretches
+ * (what the timeline draws; every module's samples are binned by their own times). */
+function rateTimeline(rec: RecordingJs): LimbResult['timeline'] {
+  const t0 = rec.tS(0);
+  if (t0.length < 2) return undefined;
+  const [start, end] = [t0[0], t0[t0.length - 1]];
+  const bins = Math.min(TIMELINE_POINTS, t0.length);
+  const stepS = (end - start) / bins;
+  const tS = Float64Array.from({ length: bins }, (_, k) => start + (k + 0.5) * stepS);
+  const rateRadS = Array.from({ length: rec.moduleCount }, (_, m) => {
+    const t = rec.tS(m);
+    const g = rec.gyrRadS(m);
+    const out = new Float32Array(bins);
+    for (let i = 0; i < t.length; i++) {
+      const k = Math.floor((t[i] - start) / stepS);
+      if (k < 0 || k >= bins) continue;
+      const r = Math.hypot(g[3 * i], g[3 * i + 1], g[3 * i + 2]);
+      if (r > out[k]) out[k] = r;
+    }
+    return out;
+  });
+  return { tS, rateRadS };
 }
 
 /** The three modules of a limb (segment order) as the body API takes them: each module's times,

@@ -12,6 +12,9 @@ export interface LimbOptions {
   /** The static reference pose, s from the start of the recording. */
   referenceFromS: number;
   referenceToS: number;
+  /** Find the still pose instead (`findStillWindow`: the first 2 s in which every module held
+   * still); the window used is in the result. */
+  referenceAuto?: boolean;
   /** Module index (in the opened session) on each segment, proximal first. */
   modules: [number, number, number];
   /** Optional flexion of each joint alone, s from the start (`[from, to]` per joint, or none),
@@ -110,6 +113,17 @@ export interface LimbResult {
   axisQuality?: number[];
   /** The flexion windows the refinement used (typed or found), s, proximal joint first. */
   flexionWindowsS?: [number, number][];
+  /** The still pose the alignment used (typed or found), s. */
+  referenceWindowS?: [number, number];
+  /** RMS angular rate of each limb module over that pose, rad/s, proximal first (still: < 0.15). */
+  stillRatesRadS?: number[];
+  /** Each module's angular rate |ω| for the session's timeline, rad/s, at most ~2000 points
+   * (the largest of each stretch, so a movement is never smoothed away). */
+  timeline?: { tS: Float64Array; rateRadS: Float32Array[] };
+  /** The still pose was looked for and not found: which module moved. */
+  stillError?: string;
+  /** The flexions were looked for and not found: which joint did not move. */
+  flexionError?: string;
   /** With `heading: 'joints'`: per joint its heading source, per module its field, warnings. */
   heading?: HeadingReport;
   gait?: GaitData;
@@ -120,7 +134,7 @@ export interface LimbResult {
   eventsCsv?: string;
 }
 
-/** A live limb, aligned in the worker (which keeps it for the poses that follow). */
+/** A live limb, aligned on the page (`LiveLimbJobs`, which keeps it for the poses that follow). */
 export interface LiveLimbAlignment {
   lengthsM: number[];
   angleNames: string[];
@@ -140,12 +154,6 @@ export interface LiveLimbPose {
 /** The limbs worker's requests (`shared/worker-protocol.ts`). */
 export interface LimbProtocol {
   analyse: { request: { files: File[]; options: LimbOptions }; answer: LimbResult };
-  /** Align three live modules (proximal first) from their tracks on one clock: the reference
-   * pose is `options.referenceFromS…ToS`, flexion windows (if any) `options.flexionsS`;
-   * `options.modules` is ignored (the tracks are in segment order). */
-  'live-align': { request: { options: LimbOptions; tracks: [TrackWindow, TrackWindow, TrackWindow] }; answer: LiveLimbAlignment };
-  /** The aligned live limb with the three modules' latest orientations (w x y z each). */
-  'live-pose': { request: { quatsWxyz: Float32Array }; answer: LiveLimbPose };
   /** Gait of the live foot module over its recent samples. */
   'live-gait': { request: { track: TrackWindow; moduleName: string }; answer: GaitData };
 }

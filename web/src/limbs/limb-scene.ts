@@ -8,7 +8,12 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { newRenderer } from '../shared/webgl-renderer';
 
-export const SEGMENT_COLOURS = [0xd62728, 0x2ca02c, 0x1f77b4];
+/** The segments, proximal first: colours apart from red, green and blue, which mean x, y and z
+ * everywhere in the app (shared/axis-colours.ts). */
+export const SEGMENT_CSS_COLOURS = ['#ff7f0e', '#9467bd', '#8c564b'];
+const SEGMENT_COLOURS = SEGMENT_CSS_COLOURS.map((c) => Number.parseInt(c.slice(1), 16));
+/** Grid spacing of the side view, cm (labelled every line). */
+const GRID_CM = 10;
 const SEGMENT_RADIUS_M = 0.025;
 const JOINT_RADIUS_M = 0.035;
 /** The trail shows the distal end over this many seconds before the current time. */
@@ -23,6 +28,9 @@ export class LimbScene {
   private readonly joints: THREE.Mesh[] = [];
   private readonly trail: THREE.Line;
   private readonly trailPositions = new Float32Array(3 * 2000);
+  private readonly controls: OrbitControls;
+  /** The side view's grid and cm labels. */
+  private readonly grid = document.createElement('canvas');
 
   constructor(
     private readonly orbitEl: HTMLElement,
@@ -68,22 +76,37 @@ export class LimbScene {
     controls.target.set(0, 0.7, 0);
     controls.addEventListener('change', () => this.render());
     controls.update();
+    this.controls = controls;
+    this.grid.className = 'limb-grid';
+    sideEl.appendChild(this.grid);
     // Seen from the subject's right (+z): anterior (+x) to the right, up (+y) up.
     this.side.position.set(0, 0, 5);
     this.side.lookAt(0, 0, 0);
     this.resize();
   }
 
-  /** Frame the limb: the side view fits the reach of the chain around its root. */
-  fit(root: THREE.Vector3, reachM: number): void {
-    const cameraHalf = reachM * 1.15;
-    this.sideCentre.set(root.x, root.y - 0.45 * reachM, 0);
-    this.sideHalf = cameraHalf;
+  /** Frame the limb: `min`–`max` are the bounds of every joint over the session (body frame,
+   * m) and `root` the limb's root (the side view's grid counts from it). The orbit camera keeps
+   * its direction and moves to see the whole box; the side view fits its x–y extent. */
+  fit(root: THREE.Vector3, min: THREE.Vector3, max: THREE.Vector3): void {
+    const centre = new THREE.Vector3().addVectors(min, max).multiplyScalar(0.5);
+    const radius = Math.max(0.1, 0.5 * new THREE.Vector3().subVectors(max, min).length());
+    this.bounds = { root: root.clone(), min: min.clone(), max: max.clone() };
+    const direction = new THREE.Vector3().subVectors(this.perspective.position, this.controls.target).normalize();
+    this.controls.target.copy(centre);
+    this.perspective.position.copy(centre).addScaledVector(direction, this.distanceFor(radius));
+    this.controls.update();
     this.resize();
   }
 
-  private sideCentre = new THREE.Vector3(0, 0.8, 0);
-  private sideHalf = 1;
+  /** Camera distance that shows a sphere of `radius` whole in the orbit view (its narrower fov). */
+  private distanceFor(radius: number): number {
+    const vertical = THREE.MathUtils.degToRad(this.perspective.fov) / 2;
+    const horizontal = Math.atan(Math.tan(vertical) * this.perspective.aspect);
+    return (1.1 * radius) / Math.sin(Math.min(vertical, horizontal));
+  }
+
+  private bounds?: { root: THREE.Vector3; min: THREE.Vector3; max: THREE.Vector3 };
 
   /** Draw the pose: 4 points (root, joints, end), m; the trail is `trail` (3 per point). */
   setPose(points: THREE.Vector3[], trail: Float32Array): void {
@@ -142,16 +165,63 @@ export class LimbScene {
         this.perspective.updateProjectionMatrix();
       } else {
         const a = w / h;
-        const s = this.sideHalf;
-        Object.assign(this.side, {
-          left: this.sideCentre.x - s * a,
-          right: this.sideCentre.x + s * a,
-          top: this.sideCentre.y + s,
-          bottom: this.sideCentre.y - s,
-        });
+        const b = this.bounds;
+        // Half the height shown, m: the bounds' x–y extent with a margin, at least 20 cm.
+        const half = b ? Math.max(0.2, 0.6 * Math.max(b.max.y - b.min.y, (b.max.x - b.min.x) / a)) : 1;
+        const cx = b ? 0.5 * (b.min.x + b.max.x) : 0;
+        const cy = b ? 0.5 * (b.min.y + b.max.y) : 0.8;
+        Object.assign(this.side, { left: cx - half * a, right: cx + half * a, top: cy + half, bottom: cy - half });
         this.side.updateProjectionMatrix();
+        this.drawGrid(w, h);
       }
     });
+    if (this.bounds) {
+      const radius = Math.max(0.1, 0.5 * new THREE.Vector3().subVectors(this.bounds.max, this.bounds.min).length());
+      const direction = new THREE.Vector3().subVectors(this.perspective.position, this.controls.target).normalize();
+      this.perspective.position.copy(this.controls.target).addScaledVector(direction, this.distanceFor(radius));
+    }
     this.render();
+  }
+
+  /** The side view's grid: a line every GRID_CM (every 2·GRID_CM when lines would crowd), labelled
+   * in cm from the root, anterior to the right and up; the axes' names at the edges. */
+  private drawGrid(w: number, h: number): void {
+    const ratio = devicePixelRatio;
+    this.grid.width = Math.round(w * ratio);
+    this.grid.height = Math.round(h * ratio);
+    const ctx = this.grid.getContext('2d');
+    if (!ctx) return;
+    ctx.scale(ratio, ratio);
+    const cam = this.side;
+    const root = this.bounds?.root ?? new THREE.Vector3();
+    const px = (x: number) => ((x - cam.left) / (cam.right - cam.left)) * w;
+    const py = (y: number) => ((cam.top - y) / (cam.top - cam.bottom)) * h;
+    const pixelsPerCm = h / (100 * (cam.top - cam.bottom));
+    const stepCm = GRID_CM * (pixelsPerCm * GRID_CM < 28 ? 2 : 1);
+    ctx.font = '11px sans-serif';
+    ctx.lineWidth = 1;
+    const line = (x0: number, y0: number, x1: number, y1: number, zero: boolean) => {
+      ctx.strokeStyle = zero ? 'rgba(60, 66, 78, 0.55)' : 'rgba(60, 66, 78, 0.16)';
+      ctx.beginPath();
+      ctx.moveTo(x0, y0);
+      ctx.lineTo(x1, y1);
+      ctx.stroke();
+    };
+    ctx.fillStyle = '#4a525c';
+    const cm = (m: number) => Math.round(100 * m);
+    for (let c = Math.ceil(cm(cam.left - root.x) / stepCm) * stepCm; c <= cm(cam.right - root.x); c += stepCm) {
+      const x = px(root.x + c / 100);
+      line(x, 0, x, h, c === 0);
+      ctx.fillText(String(c), x + 2, h - 4);
+    }
+    for (let c = Math.ceil(cm(cam.bottom - root.y) / stepCm) * stepCm; c <= cm(cam.top - root.y); c += stepCm) {
+      const y = py(root.y + c / 100);
+      line(0, y, w, y, c === 0);
+      ctx.fillText(String(c), 3, y - 2);
+    }
+    ctx.fillStyle = '#111';
+    ctx.textAlign = 'right';
+    ctx.fillText('anterior (x), cm →', w - 6, h - 16);
+    ctx.fillText('up (y), cm ↑', w - 6, 14);
   }
 }

@@ -4,7 +4,10 @@
 // the gait table and the foot's frames along the walk (Fig. 9). Analysis runs in its own worker
 // (limb-worker.ts → limb-jobs.ts, live-limb-jobs.ts). The source is either a recorded session
 // (files, analysed whole, with a player) or three live modules of the Live tab (live-limb.ts:
-// aligned from a reference pose, drawn at every frame).
+// aligned from a reference pose, drawn at every frame). A recorded session goes through the
+// guided steps (limb-steps.ts): modules on segments (chosen by name), the still pose and the
+// flexions found automatically and shown on the session's timeline (session-timeline.ts), where
+// dragging sets them. With no files the tab opens a bundled, simulated demo (limb-demo.ts).
 import { html, nothing, render } from 'lit-html';
 import * as THREE from 'three';
 import uPlot from 'uplot';
@@ -12,25 +15,41 @@ import 'uplot/dist/uPlot.min.css';
 import type { LiveFeed } from '../live/live-feed';
 import { byId } from '../shared/dom';
 import { download } from '../shared/download';
+import { followWidth, plotWidth } from '../shared/plot-width';
 import type { Tab } from '../shared/tab';
 import { setHook } from '../shared/test-hooks';
 import { WorkerClient } from '../shared/worker-client';
 import { FootFramesView, FRAME_STEP_S } from './foot-frames-view';
+import { type DemoId, demoFiles, LIMB_DEMOS } from './limb-demo';
+import { jointNames as limbJointNames } from './limb-jobs';
 import type { GaitData, LimbOptions, LimbProtocol, LimbResult, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
 import { LimbScene, TRAIL_S } from './limb-scene';
+import { limbSteps, renderSteps } from './limb-steps';
 import { LiveLimb } from './live-limb';
+import { segmentsPanel } from './segments-panel';
+import { SessionTimeline, type WindowTarget } from './session-timeline';
 
 /** The live angle plot shows this many seconds. */
 const LIVE_PLOT_S = 10;
 const LIVE_PLOT_EVERY_MS = 100;
 
-const ANGLE_COLOURS = ['#d62728', '#ff9896', '#8c564b', '#2ca02c', '#98df8a', '#bcbd22', '#1f77b4', '#aec7e8', '#17becf'];
+/** The nine joint angles: a hue per joint (its segment's), three shades for its three angles.
+ * Flexion is the strongest shade. */
+const ANGLE_COLOURS = ['#ff7f0e', '#ffbb78', '#c76000', '#9467bd', '#c5b0d5', '#5e3c99', '#8c564b', '#c49c94', '#543005'];
+/** Stance (heel strike → toe off) on the joint-angle plot. */
+const STANCE_FILL = 'rgba(31, 119, 180, 0.10)';
 
 /** The tab's frame in index.html (#limbs-view). */
 function frame() {
   const input = (id: string) => byId(id, HTMLInputElement);
   return {
     source: byId('limb-source', HTMLSelectElement),
+    demo: byId('limb-demo', HTMLSelectElement),
+    refAuto: input('limb-ref-auto'),
+    advanced: byId('limb-advanced', HTMLDetailsElement),
+    steps: byId('limb-steps'),
+    segments: byId('limb-segments'),
+    timeline: byId('limb-timeline'),
     limb: byId('limb-kind', HTMLSelectElement),
     side: byId('limb-side', HTMLSelectElement),
     height: input('limb-height'),
@@ -80,29 +99,117 @@ export class LimbView implements Tab {
   liveLimb?: LiveLimb;
   private live?: LiveSeries;
   private shown = false;
+  private timeline?: SessionTimeline;
+  /** The demo open (undefined: the user's files, or nothing yet). */
+  private demo?: DemoId;
+  /** Files set and not analysed yet (analysed when the tab is shown). */
+  private pending = false;
+  private busy = false;
+  /** Analyses asked for (the latest one's result is shown). */
+  private analyses = 0;
 
   constructor(private readonly feed?: LiveFeed) {
     this.connect();
+    followWidth(this.el.plot, () => [this.plot]);
   }
 
   /** The files of the session open in the Recordings view (analysed when the tab is shown). */
   setFiles(files: File[]): void {
     this.files = files;
     this.result = undefined;
-    this.status(`${files.length} file${files.length === 1 ? '' : 's'}: ${files.map((f) => f.name).join(', ')} — press Analyse`);
+    this.demo = undefined;
+    this.pending = files.length > 0;
+    const own = this.el.demo.options[this.el.demo.options.length - 1];
+    own.disabled = false;
+    own.textContent = `your files (${files.length})`;
+    this.el.demo.value = 'files';
+    setHook('limbDemo', undefined);
+    this.status(`${files.length} file${files.length === 1 ? '' : 's'}: ${files.map((f) => f.name).join(', ')}`);
+    this.showSteps();
+    if (this.shown && !this.isLive()) void this.analyse();
   }
 
   show(): void {
     this.shown = true;
     this.ensureViews();
     this.liveLimb?.setActive(this.isLive());
+    if (this.isLive()) return;
+    // A first visit with nothing opened shows the demo; files opened elsewhere are analysed.
+    if (!this.files.length && !this.demo) void this.openDemo('upper');
+    else if (this.pending) void this.analyse();
+  }
+
+  /** Open a bundled (simulated) demo session and analyse it. */
+  async openDemo(id: DemoId): Promise<void> {
+    const demo = LIMB_DEMOS[id];
+    this.demo = id;
+    this.el.demo.value = id;
+    this.el.limb.value = demo.limb;
+    this.el.facing.value = String(demo.facingDeg);
+    this.el.heading.value = demo.heading ?? 'joints';
+    this.el.modules.value = '1,2,3';
+    this.status(`opening the ${demo.label}…`);
+    try {
+      this.files = await demoFiles(id);
+    } catch (e) {
+      return this.status((e as Error).message, true);
+    }
+    if (this.demo !== id) return; // another demo or files were chosen meanwhile
+    setHook('limbDemo', id);
+    await this.analyse();
+    if (this.demo === id && this.result?.limb && !this.playing) this.togglePlay();
   }
 
   /** The 3D views, made once the tab is shown (three.js needs sized containers). */
   private ensureViews(): void {
     this.scene ??= new LimbScene(this.el.orbit, this.el.sideView);
     this.feet ??= new FootFramesView(this.el.feet);
+    this.timeline ??= new SessionTimeline(this.el.timeline, (target, w) => this.windowDragged(target, w));
     this.scene.render();
+  }
+
+  /** A window dragged on the timeline: typed in (its "find" unticked) and analysed again. */
+  private windowDragged(target: WindowTarget, [from, to]: [number, number]): void {
+    const el = this.el;
+    if (target === 'still') {
+      el.refAuto.checked = false;
+      el.refFrom.value = from.toFixed(2);
+      el.refTo.value = to.toFixed(2);
+    } else {
+      const windows = this.result?.flexionWindowsS?.map((w) => [...w] as [number, number]) ?? [];
+      while (windows.length < 3) windows.push([0, 0]);
+      windows[target] = [from, to];
+      el.flexionsAuto.checked = false;
+      el.flexions.disabled = false;
+      el.flexions.value = windows.map(([a, b]) => `${a.toFixed(2)}-${b.toFixed(2)}`).join(',');
+    }
+    void this.analyse();
+  }
+
+  private segmentNames(): string[] {
+    return this.el.limb.value === 'upper' ? ['arm', 'forearm', 'hand'] : ['thigh', 'shank', 'foot'];
+  }
+
+  /** The step bar and the modules-on-segments panel for the result in force. */
+  private showSteps(): void {
+    const o = this.options();
+    const names = this.result?.moduleNames ?? this.files.map((f) => f.name);
+    renderSteps(limbSteps(o, this.segmentNames(), limbJointNames(o.limb), this.result, this.busy), this.el.steps);
+    render(
+      segmentsPanel(o.limb, o.side, this.segmentNames(), names, o.modules, (k, m) => this.moduleChosen(k, m)),
+      this.el.segments,
+    );
+  }
+
+  /** Module `m` (session index) chosen for segment `k`: the other segments keep theirs (one that
+   * had `m` takes `k`'s old one). */
+  private moduleChosen(k: number, m: number): void {
+    const modules = this.options().modules;
+    const other = modules.indexOf(m);
+    if (other >= 0 && other !== k) modules[other] = modules[k];
+    modules[k] = m;
+    this.el.modules.value = modules.map((x) => x + 1).join(',');
+    void this.analyse();
   }
 
   /** The tab is hidden: stop following the live modules. */
@@ -120,18 +227,15 @@ export class LimbView implements Tab {
     const live = this.isLive();
     for (const el of byId('limbs-view').querySelectorAll<HTMLElement>('[data-source]'))
       el.hidden = el.dataset.source !== (live ? 'live' : 'recording');
-    this.playing = false;
+    this.setPlaying(false);
     this.clearViews();
     if (live) {
       this.status('Live: choose the module on each segment, then capture the reference pose.');
       setHook('limbs', 'live');
     } else {
-      this.status(
-        this.files.length
-          ? `${this.files.length} file(s) — press Analyse`
-          : 'Open the session’s module logs (or open them in Recordings), then Analyse.',
-      );
       setHook('limbs', undefined);
+      if (this.files.length) void this.analyse();
+      else void this.openDemo('upper');
     }
     this.liveLimb?.setActive(live && this.shown);
   }
@@ -139,12 +243,15 @@ export class LimbView implements Tab {
   /** The limb, side, height or facing changed: the live limb is aligned again with them. */
   private limbChanged(): void {
     if (this.isLive()) this.liveLimb?.settingsChanged();
+    else if (this.files.length) void this.analyse();
+    else this.showSteps();
   }
 
   private clearViews(): void {
     this.result = undefined;
     this.live = undefined;
     this.showPlot(undefined);
+    this.timeline?.show(undefined, [], [], [], {});
     render(nothing, this.el.readout);
     this.showGait(undefined);
   }
@@ -160,19 +267,22 @@ export class LimbView implements Tab {
     el.source.onchange = () => this.sourceChanged();
     for (const input of [el.limb, el.side, el.height, el.lengths, el.facing]) input.addEventListener('change', () => this.limbChanged());
     el.flexionsAuto.onchange = () => (el.flexions.disabled = el.flexionsAuto.checked);
-    el.open.onchange = () => {
-      this.setFiles(Array.from(el.open.files ?? []));
-      this.analyse();
+    el.refAuto.onchange = () => (el.refFrom.disabled = el.refTo.disabled = el.refAuto.checked);
+    el.refFrom.disabled = el.refTo.disabled = el.refAuto.checked;
+    el.flexions.disabled = el.flexionsAuto.checked;
+    el.demo.onchange = () => {
+      if (el.demo.value !== 'files') void this.openDemo(el.demo.value as DemoId);
     };
+    // The advanced settings close when the pointer goes elsewhere (they cover the views).
+    document.addEventListener('pointerdown', (e) => {
+      if (el.advanced.open && !el.advanced.contains(e.target as Node)) el.advanced.open = false;
+    });
+    el.open.onchange = () => this.setFiles(Array.from(el.open.files ?? []));
     el.analyse.onclick = () => this.analyse();
     el.bvh.onclick = () => this.download(this.result?.bvh, 'limb.bvh');
     el.anglesCsv.onclick = () => this.download(this.result?.anglesCsv, 'joint-angles.csv');
     el.eventsCsv.onclick = () => this.download(this.result?.eventsCsv, 'gait-events.csv');
-    el.play.onclick = () => {
-      this.playing = !this.playing;
-      el.play.textContent = this.playing ? 'Pause' : 'Play';
-      if (this.playing) this.tick(performance.now());
-    };
+    el.play.onclick = () => this.togglePlay();
     el.slider.oninput = () => this.showSample(Number(el.slider.value));
     if (this.feed) {
       this.liveLimb = new LiveLimb(el.livePanel, this.feed, this.worker, () => this.options(), {
@@ -201,6 +311,7 @@ export class LimbView implements Tab {
       facingDeg: Number(el.facing.value),
       referenceFromS: Number(el.refFrom.value),
       referenceToS: Number(el.refTo.value),
+      referenceAuto: el.refAuto.checked,
       modules: [modules[0] ?? 0, modules[1] ?? 1, modules[2] ?? 2],
       flexionsS: el.flexionsAuto.checked
         ? 'auto'
@@ -233,28 +344,56 @@ export class LimbView implements Tab {
   async analyse(): Promise<void> {
     if (!this.files.length) return this.status('no files: open the session’s module logs first', true);
     this.ensureViews();
+    this.pending = false;
+    this.busy = true;
+    this.setPlaying(false);
     setHook('limbs', 'analysing');
-    this.status('analysing…');
+    this.status(this.demo ? `analysing the ${LIMB_DEMOS[this.demo].label}…` : 'analysing…');
+    this.showSteps();
+    // Only the latest analysis is shown (the settings or the files changed meanwhile).
+    const id = ++this.analyses;
     try {
-      this.result = await this.worker.request('analyse', { files: this.files, options: this.options() });
+      const result = await this.worker.request('analyse', { files: this.files, options: this.options() });
+      if (id !== this.analyses) return;
+      this.result = result;
     } catch (e) {
+      if (id !== this.analyses) return;
       setHook('limbs', 'error');
       return this.status((e as Error).message, true);
+    } finally {
+      if (id === this.analyses) {
+        this.busy = false;
+        this.showSteps();
+      }
     }
     const r = this.result;
-    const notes = [`modules: ${r.moduleNames.map((n, i) => `${i + 1} ${n}`).join(', ')}`];
+    const el = this.el;
+    const notes = [this.demo ? LIMB_DEMOS[this.demo].label : `modules: ${r.moduleNames.map((n, i) => `${i + 1} ${n}`).join(', ')}`];
     if (r.limbError) notes.push(`limb: ${r.limbError}`);
-    if (r.flexionWindowsS && this.el.flexionsAuto.checked) {
+    if (r.referenceWindowS) {
+      const [a, b] = r.referenceWindowS;
+      if (el.refAuto.checked) {
+        [el.refFrom.value, el.refTo.value] = [a.toFixed(2), b.toFixed(2)];
+        notes.push(`still pose found at ${a.toFixed(1)}–${b.toFixed(1)} s`);
+      }
+      setHook('limbStillS', `${a.toFixed(2)}:${b.toFixed(2)}`);
+    }
+    if (r.flexionWindowsS && el.flexionsAuto.checked) {
       const text = r.flexionWindowsS.map(([a, b]) => `${a.toFixed(1)}-${b.toFixed(1)}`).join(',');
-      this.el.flexions.value = text;
+      el.flexions.value = text;
       notes.push(`flexions found at ${text.replace(/,/g, ', ')} s`);
     }
+    setHook('limbFlexionsS', r.flexionWindowsS?.map(([a, b]) => `${a.toFixed(2)}-${b.toFixed(2)}`).join(','));
     if (r.axisQuality)
       notes.push(`flexion axes explain ${r.axisQuality.map((q) => `${(100 * q).toFixed(0)} %`).join(', ')} of the rotation`);
     if (r.gaitError) notes.push(`gait: ${r.gaitError}`);
-    if (!r.limb && !r.limbError) notes.push('limb: three modules are needed');
     this.status(notes.join(' · '), Boolean(r.limbError));
     this.showHeading(r.heading);
+    const o = this.options();
+    this.timeline?.show(r, o.modules, this.segmentNames(), limbJointNames(o.limb), {
+      stillS: r.moduleNames.length >= 3 ? r.referenceWindowS : undefined,
+      flexionsS: r.flexionWindowsS,
+    });
     try {
       this.showLimb();
       this.showGait(r.gait);
@@ -263,6 +402,16 @@ export class LimbView implements Tab {
       return this.status(`could not show the result: ${(e as Error).message}`, true);
     }
     setHook('limbs', r.limb ? 'limb' : r.gait ? 'gait' : 'none');
+  }
+
+  private setPlaying(playing: boolean): void {
+    this.playing = playing;
+    this.el.play.textContent = playing ? 'Pause' : 'Play';
+  }
+
+  private togglePlay(): void {
+    this.setPlaying(!this.playing);
+    if (this.playing) this.tick(performance.now());
   }
 
   /** Per joint where its heading comes from, per module how disturbed its field was (share of
@@ -302,34 +451,33 @@ export class LimbView implements Tab {
     this.showLengths(limb.lengthsM);
     this.el.slider.max = String(n - 1);
     const root = new THREE.Vector3(limb.positionsM[0], limb.positionsM[1], limb.positionsM[2]);
-    this.scene.fit(
-      root,
-      limb.lengthsM.reduce((a, b) => a + b, 0),
-    );
-    const series: uPlot.Series[] = [
-      { label: 't, s' },
-      ...limb.angleNames.map((label, k) => ({ label: label.replace(/_/g, ' '), stroke: ANGLE_COLOURS[k], width: 1, show: k % 3 === 0 })),
-    ];
+    const [min, max] = [new THREE.Vector3(Infinity, Infinity, Infinity), new THREE.Vector3(-Infinity, -Infinity, -Infinity)];
+    const p = limb.positionsM;
+    for (let i = 0; i + 2 < p.length; i += 3) {
+      const v = new THREE.Vector3(p[i], p[i + 1], p[i + 2]);
+      min.min(v);
+      max.max(v);
+    }
+    this.scene.fit(root, min, max);
     const data: uPlot.AlignedData = [
       Array.from(limb.tS),
       ...limb.angleNames.map((_, k) => Array.from({ length: n }, (_, i) => limb.anglesDeg[9 * i + k])),
     ];
+    const stance = this.result?.gait?.report.strides.map((s): [number, number] => [s.heel_strike_s, s.toe_off_s]) ?? [];
     this.showPlot(
       new uPlot(
-        {
-          title: 'joint angles, ° (flexion shown; click a name to show the others)',
-          width: Math.max(300, this.el.plot.clientWidth - 10),
-          height: 200,
-          scales: { x: { time: false } },
-          series,
-          hooks: { draw: [(u) => this.drawCursor(u)] },
-        },
+        angleplotOptions(
+          `joint angles, ° (flexion shown; click a name to show the others)${stance.length ? '; stance of the foot shaded' : ''}`,
+          plotWidth(this.el.plot),
+          limb.angleNames,
+          { draw: [(u) => this.drawCursor(u)], drawClear: [(u) => drawStance(u, stance)] },
+        ),
         data,
       ),
     );
     // Open in the middle of the reference pose (the filters' first samples are not settled).
-    const o = this.options();
-    const mid = 0.5 * (o.referenceFromS + o.referenceToS);
+    const [from, to] = this.result?.referenceWindowS ?? [this.options().referenceFromS, this.options().referenceToS];
+    const mid = 0.5 * (from + to);
     this.showSample(
       Math.max(
         0,
@@ -402,16 +550,12 @@ export class LimbView implements Tab {
     this.live = new LiveSeries(a, LIVE_PLOT_S);
     this.live.fitted = false;
     const plot = new uPlot(
-      {
-        title: `joint angles, ° (last ${LIVE_PLOT_S} s; flexion shown; click a name to show the others)`,
-        width: Math.max(300, this.el.plot.clientWidth - 10),
-        height: 200,
-        scales: { x: { time: false } },
-        series: [
-          { label: 't, s' },
-          ...a.angleNames.map((label, k) => ({ label: label.replace(/_/g, ' '), stroke: ANGLE_COLOURS[k], width: 1, show: k % 3 === 0 })),
-        ],
-      },
+      angleplotOptions(
+        `joint angles, ° (last ${LIVE_PLOT_S} s; flexion shown; click a name to show the others)`,
+        plotWidth(this.el.plot),
+        a.angleNames,
+        {},
+      ),
       this.live.data(),
     );
     this.showPlot(plot);
@@ -424,10 +568,10 @@ export class LimbView implements Tab {
     const p = pose.positionsM;
     const point = (j: number) => new THREE.Vector3(p[3 * j], p[3 * j + 1], p[3 * j + 2]);
     if (!live.fitted) {
-      this.scene.fit(
-        point(0),
-        live.alignment.lengthsM.reduce((x, y) => x + y, 0),
-      );
+      // The limb can reach anywhere within its length of the root.
+      const reach = live.alignment.lengthsM.reduce((x, y) => x + y, 0);
+      const r = new THREE.Vector3(reach, reach, reach);
+      this.scene.fit(point(0), point(0).sub(r), point(0).add(r));
       live.fitted = true;
     }
     live.push(tS, pose);
@@ -485,7 +629,7 @@ export class LimbView implements Tab {
       ? html`<p id="limb-bilateral">both feet: ${b.steps.length} steps; step time left ${n(b.mean_step_time_s.left, 2)} s, right ${n(b.mean_step_time_s.right, 2)} s (asymmetry ${n(b.step_time_asymmetry_pct, 1)} %); double support ${n(b.double_support_pct.left, 1)} % / ${n(b.double_support_pct.right, 1)} % of the left / right strides${this.result?.rightGait ? `; right foot: ${this.result.rightGait.report.strides.length} strides` : ''}</p>`
       : nothing;
     render(
-      html`${both}<p class="muted">${g.moduleName}${shank ? ' (shank)' : ''}: ${g.report.strides.length} strides; active ${a.active_time_s.toFixed(0)} s, ${a.steps} steps, mean intensity ${a.mean_intensity_m_s2.toFixed(2)} m/s²; ${shank ? 'the shank’s' : 'the foot’s'} frames above every ${FRAME_STEP_S * 1000} ms from the first heel strike</p><table class="gait-table"><thead><tr><th>#</th><th>heel strike s</th><th>foot flat s</th><th>heel off s</th><th>toe off s</th><th>stride s</th><th>cadence /min</th><th>stance %</th><th>swing %</th><th>${angle} HS °</th><th>${angle} TO °</th></tr></thead><tbody>${rows}</tbody></table>`,
+      html`${both}<p class="muted">${g.moduleName}${shank ? ' (shank)' : ''}: ${g.report.strides.length} strides; active ${a.active_time_s.toFixed(0)} s, ${a.steps} steps, mean intensity ${a.mean_intensity_m_s2.toFixed(2)} m/s²; ${shank ? 'the shank’s' : 'the foot’s'} frames above every ${FRAME_STEP_S * 1000} ms from the first heel strike, seen from the side (walking to the right): forward <b class="axis-x">x</b>, left <b class="axis-y">y</b>, up <b class="axis-z">z</b></p><table class="gait-table"><thead><tr><th>#</th><th>heel strike s</th><th>foot flat s</th><th>heel off s</th><th>toe off s</th><th>stride s</th><th>cadence /min</th><th>stance %</th><th>swing %</th><th>${angle} HS °</th><th>${angle} TO °</th></tr></thead><tbody>${rows}</tbody></table>`,
       this.el.table,
     );
   }
@@ -544,4 +688,37 @@ class LiveSeries {
     const last = this.t.length ? this.t[this.t.length - 1] : 0;
     return [this.t.map((t) => t - last), ...this.angles] as uPlot.AlignedData;
   }
+}
+
+/** The joint-angle plot: a legend naming every angle (click to show or hide; flexion shown at
+ * first), time in s and angles in ° on labelled axes. */
+function angleplotOptions(title: string, width: number, angleNames: string[], hooks: uPlot.Hooks.Arrays): uPlot.Options {
+  return {
+    title,
+    width,
+    height: 200,
+    legend: { show: true, live: true },
+    scales: { x: { time: false } },
+    axes: [
+      { size: 30, label: 't, s', labelSize: 14 },
+      { size: 48, label: 'angle, °', labelSize: 14 },
+    ],
+    series: [
+      { label: 't, s' },
+      ...angleNames.map((label, k) => ({ label: `${label.replace(/_/g, ' ')}, °`, stroke: ANGLE_COLOURS[k], width: 1, show: k % 3 === 0 })),
+    ],
+    hooks,
+  };
+}
+
+/** The foot's stance phases (heel strike → toe off, s) as bands behind the angles. */
+function drawStance(u: uPlot, stanceS: [number, number][]): void {
+  const { top, height } = u.bbox;
+  u.ctx.save();
+  u.ctx.fillStyle = STANCE_FILL;
+  for (const [a, b] of stanceS) {
+    const x0 = u.valToPos(a, 'x', true);
+    u.ctx.fillRect(x0, top, u.valToPos(b, 'x', true) - x0, height);
+  }
+  u.ctx.restore();
 }

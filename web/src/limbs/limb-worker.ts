@@ -1,6 +1,6 @@
 // Web Worker of the Limbs view: opens the session's files and runs the body API of the limbs
-// package (loaded only here, so the app's own package stays small); holds the live limb's
-// alignment between the frames it draws.
+// package (loaded here, so the app's own package stays small; the live limb's alignment and
+// poses are computed on the page, live-limb.ts); the live foot module's gait.
 
 import { byteStream, readRecording } from '../shared/read-recording';
 import { serveRequests } from '../shared/worker-protocol';
@@ -33,8 +33,6 @@ async function analyseFiles(files: File[], options: LimbOptions): Promise<LimbRe
 serveRequests<LimbProtocol>(
   {
     analyse: (r) => analyseFiles(r.files, r.options),
-    'live-align': (r) => live.align(r.options, r.tracks),
-    'live-pose': (r) => live.pose(r.quatsWxyz),
     'live-gait': (r) => live.gait(r.track, r.moduleName),
   },
   ready,

@@ -1,15 +1,19 @@
 // The live limb: three modules streaming in the Live tab, one per segment, aligned here from a
 // reference pose held still (and, if the user goes on, one flexion per joint), then drawn at
-// every frame from the modules' latest orientations. The alignment and the poses are computed by
-// the Limbs worker; this class keeps the modules' recent samples (on one clock) and leads the
-// user through the steps. From a lower limb's foot module the gait of the last minute is
-// re-analysed every few seconds.
+// every frame from the modules' latest orientations. The alignment and the poses are computed here,
+// where the limb is drawn, by the limbs package loaded on the page when live mode is first shown
+// (a pose is three quaternions through the aligned chain, a few microseconds: a round trip to the
+// worker cost more than the pose, and put every frame a frame behind). This class keeps the
+// modules' recent samples (on one clock) and leads the user through the steps. From a lower
+// limb's foot module the gait of the last minute is re-analysed every few seconds, in the Limbs
+// worker.
 import { html, render } from 'lit-html';
 import type { LiveFeed } from '../live/live-feed';
 import { byId } from '../shared/dom';
 import { setHook } from '../shared/test-hooks';
 import type { WorkerClient } from '../shared/worker-client';
 import type { GaitData, LimbOptions, LimbProtocol, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
+import { LiveLimbJobs } from './live-limb-jobs';
 import { joinWindows, ModuleTrack, type TrackWindow } from './module-track';
 
 /** How long the reference pose is held, s; the modules must be still over it. */
@@ -70,7 +74,6 @@ export class LiveLimb {
   private captureFromS = 0;
   private captureStartedS = 0;
   private active = false;
-  private poseInFlight = false;
   private gaitInFlight = false;
   private lastGaitS = -Infinity;
   private frame = 0;
@@ -85,6 +88,11 @@ export class LiveLimb {
    * samples' bytes reaching the page to the drawn limb, ms (read by `npm run bench:live`). */
   posesDrawn = 0;
   readonly latenciesMs: number[] = [];
+  /** Time to compute each pose on the page, ms (read by `npm run bench:live`). */
+  readonly poseMs: number[] = [];
+  /** The limb's alignment and poses, on the page (loaded when live mode is first shown). */
+  private jobs?: Promise<LiveLimbJobs>;
+  private jobsReady?: LiveLimbJobs;
 
   constructor(
     readonly panel: HTMLElement,
@@ -131,6 +139,7 @@ export class LiveLimb {
     if (active === this.active) return;
     this.active = active;
     if (active) {
+      this.jobs ??= loadLiveLimbJobs().then((jobs) => (this.jobsReady = jobs));
       this.originS = nowS();
       this.unsubscribe = this.feed.subscribe((key, row, receivedMs) => this.onRow(key, row, receivedMs));
       this.renderModules();
@@ -299,7 +308,7 @@ export class LiveLimb {
     const wasAligned = this.hasAlignment;
     this.setState('aligning');
     try {
-      const alignment = await this.client.request('live-align', { options, tracks });
+      const alignment = (await this.jobs!).align(options, tracks);
       const quality = alignment.axisQuality
         ? ` (flexion axes explain ${alignment.axisQuality.map((q) => `${(100 * q).toFixed(0)} %`).join(', ')} of the rotation)`
         : '';
@@ -357,9 +366,9 @@ export class LiveLimb {
   }
 
   private drawPose(): void {
-    if (this.poseInFlight) return;
+    const jobs = this.jobsReady;
     const latest = this.tracks.map((t) => t.latestQuat());
-    if (latest.some((q) => !q)) return;
+    if (!jobs || latest.some((q) => !q)) return;
     const quats = new Float32Array(12);
     latest.forEach((q, k) => {
       quats.set(q!, 4 * k);
@@ -368,18 +377,19 @@ export class LiveLimb {
     const tS = Math.max(...this.tracks.map((t) => t.latestS));
     const rowMs = this.oldestRowMs;
     this.oldestRowMs = Infinity;
-    this.poseInFlight = true;
-    this.client
-      .request('live-pose', { quatsWxyz: quats })
-      .then((pose) => {
-        if (!this.active) return;
-        this.on.pose(pose, tS);
-        this.posesDrawn++;
-        if (Number.isFinite(rowMs)) this.latenciesMs.push(performance.now() - rowMs);
-        if (this.latenciesMs.length > 2000) this.latenciesMs.splice(0, 1000);
-      })
-      .catch((e) => this.on.status(`live limb: ${(e as Error).message}`, true))
-      .finally(() => (this.poseInFlight = false));
+    let pose: LiveLimbPose;
+    const t0 = performance.now();
+    try {
+      pose = jobs.pose(quats);
+    } catch (e) {
+      this.on.status(`live limb: ${(e as Error).message}`, true);
+      return;
+    }
+    this.poseMs.push(performance.now() - t0);
+    this.on.pose(pose, tS);
+    this.posesDrawn++;
+    if (Number.isFinite(rowMs)) this.latenciesMs.push(performance.now() - rowMs);
+    for (const list of [this.latenciesMs, this.poseMs]) if (list.length > 2000) list.splice(0, 1000);
   }
 
   /** Lower limb: the foot's gait over the last minute, every few seconds. */
@@ -400,4 +410,11 @@ export class LiveLimb {
       .catch((e) => this.on.gait(undefined, (e as Error).message))
       .finally(() => (this.gaitInFlight = false));
   }
+}
+
+/** The limbs package on the page, for the live limb's alignment and poses. */
+async function loadLiveLimbJobs(): Promise<LiveLimbJobs> {
+  const limbs = await import('../wasm-pkg-limbs/wasm_fusion.js');
+  await limbs.default();
+  return new LiveLimbJobs(limbs);
 }

@@ -5,10 +5,10 @@
 import { html, render } from 'lit-html';
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
+import { COMPONENT_LEGEND, componentColour } from '../shared/axis-colours';
 import { breakColumns, gapBreaks } from '../shared/plot-breaks';
+import { followWidth, plotWidth } from '../shared/plot-width';
 import { findGaps } from '../shared/time-gaps';
-
-const AXIS_COLOURS = ['#d62728', '#2ca02c', '#1f77b4'];
 
 /** A fixed-capacity window of samples: time and 12 channels (acc, gyr, mag x y z; yaw pitch roll). */
 export class SampleWindow {
@@ -42,7 +42,8 @@ export class LivePlots {
     container: HTMLElement,
     private readonly windowS: number,
   ) {
-    const width = Math.max(300, container.clientWidth - 10);
+    const width = plotWidth(container);
+    followWidth(container, () => this.plots);
     const charts: [string, string[]][] = [
       ['accelerometer, m/s²', ['x', 'y', 'z']],
       ['gyroscope, °/s', ['x', 'y', 'z']],
@@ -56,10 +57,10 @@ export class LivePlots {
             title,
             width,
             height: 120,
-            legend: { show: false },
+            legend: COMPONENT_LEGEND,
             scales: { x: { time: false } },
             axes: [{ size: 28 }, { size: 48 }],
-            series: [{ label: 't, s' }, ...names.map((label, k) => ({ label, stroke: AXIS_COLOURS[k], width: 1 }))],
+            series: [{ label: 't, s' }, ...names.map((label) => ({ label, stroke: componentColour(label), width: 1 }))],
           },
           [[], [], [], []],
         ),

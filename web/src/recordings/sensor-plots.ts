@@ -6,11 +6,11 @@
 import { html, render } from 'lit-html';
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
+import { COMPONENT_LEGEND, componentColour } from '../shared/axis-colours';
 import { envelopeColumns, withBreaks } from '../shared/plot-breaks';
+import { followWidth, plotWidth } from '../shared/plot-width';
 import { setElementHook } from '../shared/test-hooks';
 import type { PlotData } from './recording-messages';
-
-const AXIS_COLOURS = ['#d62728', '#2ca02c', '#1f77b4'];
 
 interface Band {
   bit: number;
@@ -41,6 +41,7 @@ export class SensorPlots {
     private readonly onZoom: (fromS: number, toS: number) => void,
   ) {
     this.buckets = Math.max(200, Math.round(container.clientWidth || 1000));
+    followWidth(container, () => this.plots);
   }
 
   /** Build the plots for a module's data. */
@@ -64,18 +65,18 @@ export class SensorPlots {
     if (data.compare) charts.push({ key: 'difference', title: `difference ${data.source} − ${data.compare}, °`, names: ['angle'] });
     this.keys = charts.map((c) => c.key);
     this.flags = [];
-    const width = Math.max(300, this.container.clientWidth - 10);
+    const width = plotWidth(this.container);
     const sync = uPlot.sync('plots');
     for (const [index, chart] of charts.entries()) {
       const opts: uPlot.Options = {
         title: chart.title,
         width,
         height: 130,
-        legend: { show: false },
+        legend: COMPONENT_LEGEND,
         cursor: { drag: { x: true, y: false, setScale: false }, sync: { key: sync.key, setSeries: false } },
         scales: { x: { time: false } },
         axes: [{ size: 28 }, { size: 48 }],
-        series: [{ label: 't, s' }, ...chart.names.map((label, k) => ({ label, stroke: AXIS_COLOURS[k], width: 1 }))],
+        series: [{ label: 't, s' }, ...chart.names.map((label) => ({ label, stroke: componentColour(label), width: 1 }))],
         hooks: {
           drawClear: [(u) => this.drawBands(u, index)],
           draw: [(u) => drawCursor(u, this.cursorS)],

@@ -1,5 +1,6 @@
 // The module drawn as its 35 × 35 mm board with the sensor axes, turned by its orientation.
 import * as THREE from 'three';
+import { AXIS_COLOURS_HEX } from './axis-colours';
 import { newRenderer } from './webgl-renderer';
 
 /** three.js world is y-up: x = east, y = up, z = south. ENU → three is −90° about x. */
@@ -65,9 +66,9 @@ export class BoardView {
     notch.position.set(BOARD_MM / 2 - 2, 0, BOARD_THICKNESS_MM / 2 + 1);
     this.module.add(board, chip, notch);
     const axes: [THREE.Vector3, number][] = [
-      [new THREE.Vector3(1, 0, 0), 0xd62728],
-      [new THREE.Vector3(0, 1, 0), 0x2ca02c],
-      [new THREE.Vector3(0, 0, 1), 0x1f77b4],
+      [new THREE.Vector3(1, 0, 0), AXIS_COLOURS_HEX[0]],
+      [new THREE.Vector3(0, 1, 0), AXIS_COLOURS_HEX[1]],
+      [new THREE.Vector3(0, 0, 1), AXIS_COLOURS_HEX[2]],
     ];
     for (const [dir, color] of axes) {
       this.module.add(new THREE.ArrowHelper(dir, new THREE.Vector3(0, 0, 0), 32, color, 6, 4));

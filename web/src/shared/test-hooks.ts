@@ -58,13 +58,19 @@ export interface PageHooks {
   limbLivePoses: number;
   /** The segment whose live module went silent (absent: all sending). */
   limbLiveSilent: string;
+  /** The demo session open in the Limbs tab (absent: the user's files). */
+  limbDemo: 'upper' | 'lower' | 'walk';
+  /** The still pose the recorded limb was aligned from, s: "from:to". */
+  limbStillS: string;
+  /** The flexion windows it was refined with, s: "from-to,from-to,from-to" (absent: none). */
+  limbFlexionsS: string;
 }
 
 /** On the element named. */
 export interface ElementHooks {
   /** #summary: mean angle between the source and the comparison, ° (2 decimals). */
   meanDifferenceDeg: string;
-  /** #plots: the time axis drawn, s: "min:max". */
+  /** #plots, #limb-timeline: the time axis drawn, s: "min:max". */
   axisS: string;
   /** #plots: the gaps the lines break at, s: "before:after …". */
   gapsS: string;
