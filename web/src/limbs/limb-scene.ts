@@ -217,7 +217,8 @@ export class LimbScene {
     for (let c = Math.ceil(cm(cam.bottom - root.y) / stepCm) * stepCm; c <= cm(cam.top - root.y); c += stepCm) {
       const y = py(root.y + c / 100);
       line(0, y, w, y, c === 0);
-      ctx.fillText(String(c), 3, y - 2);
+      // (The view's caption is in the top left corner.)
+      if (y > 28) ctx.fillText(String(c), 3, y - 2);
     }
     ctx.fillStyle = '#111';
     ctx.textAlign = 'right';

@@ -154,10 +154,11 @@ export class LimbView implements Tab {
     } catch (e) {
       return this.status((e as Error).message, true);
     }
-    if (this.demo !== id) return; // another demo or files were chosen meanwhile
+    // Another demo or files were chosen meanwhile, or live modules (analysed when back).
+    if (this.demo !== id || this.isLive()) return;
     setHook('limbDemo', id);
     await this.analyse();
-    if (this.demo === id && this.result?.limb && !this.playing) this.togglePlay();
+    if (this.demo === id && this.result?.limb && !this.playing && !this.isLive()) this.togglePlay();
   }
 
   /** The 3D views, made once the tab is shown (three.js needs sized containers). */
@@ -354,7 +355,9 @@ export class LimbView implements Tab {
     const id = ++this.analyses;
     try {
       const result = await this.worker.request('analyse', { files: this.files, options: this.options() });
-      if (id !== this.analyses) return;
+      // (Live modules chosen meanwhile: the views are theirs; the session is analysed again when
+      // the source is back to recordings.)
+      if (id !== this.analyses || this.isLive()) return;
       this.result = result;
     } catch (e) {
       if (id !== this.analyses) return;
@@ -586,7 +589,7 @@ export class LimbView implements Tab {
   }
 
   private tick(last: number): void {
-    if (!this.playing || !this.result?.limb) return;
+    if (!this.playing || !this.result?.limb || this.isLive()) return;
     requestAnimationFrame((now) => {
       const limb = this.result!.limb!;
       const t = limb.tS[this.sample] + (now - last) / 1000;

@@ -26,6 +26,8 @@ export class SessionTimeline {
   private windows: TimelineWindows = {};
   private jointNames: string[] = [];
   private target: WindowTarget = 'still';
+  /** A limb's timeline: dragging sets a window (a gait session has none). */
+  private draggable = false;
 
   constructor(
     private readonly container: HTMLElement,
@@ -46,7 +48,12 @@ export class SessionTimeline {
     }
     this.jointNames = jointNames;
     this.windows = windows;
-    const shown = modules.filter((m) => m < timeline.rateRadS.length);
+    // A limb's three modules by segment; fewer (gait) each module by its name, with no windows.
+    const limb = timeline.rateRadS.length >= 3;
+    const shown = limb ? modules.filter((m) => m < timeline.rateRadS.length) : timeline.rateRadS.map((_, m) => m);
+    const names = limb ? segmentNames : (result?.moduleNames ?? []);
+    if (!limb) this.windows = {};
+    this.draggable = limb;
     const plot = new uPlot(
       {
         width: plotWidth(this.container),
@@ -61,7 +68,7 @@ export class SessionTimeline {
         series: [
           { label: 't, s' },
           ...shown.map((m, k) => ({
-            label: `${segmentNames[k] ?? `module ${m + 1}`} |ω|, rad/s`,
+            label: `${names[k] ?? `module ${m + 1}`} |ω|, rad/s`,
             stroke: SEGMENT_CSS_COLOURS[k],
             width: 1,
           })),
@@ -76,10 +83,14 @@ export class SessionTimeline {
       ...jointNames.map((j, k): [WindowTarget, string] => [k as WindowTarget, `the ${j} flexion`]),
     ];
     render(
-      html`<div class="timeline-head"><span>Timeline of the session: the still pose (green) and each joint’s flexion (orange) were found automatically.</span>
+      html`<div class="timeline-head">${
+        limb
+          ? html`<span>Timeline of the session: the still pose (green) and each joint’s flexion (orange) were found automatically.</span>
           <label>drag across it to set <select id="limb-window-target" @change=${(e: Event) => this.retarget((e.target as HTMLSelectElement).value)}>${targets.map(
             ([v, t]) => html`<option value=${String(v)} ?selected=${v === this.target}>${t}</option>`,
-          )}</select></label></div>
+          )}</select></label>`
+          : html`<span>Timeline of the session: each module’s angular rate.</span>`
+      }</div>
         <div class="plot">${plot.root}</div>`,
       this.container,
     );
@@ -92,7 +103,7 @@ export class SessionTimeline {
 
   private selected(u: uPlot): void {
     const { left, width } = u.select;
-    if (width < 2) return;
+    if (width < 2 || !this.draggable) return;
     const from = u.posToVal(left, 'x');
     const to = u.posToVal(left + width, 'x');
     u.setSelect({ left: 0, width: 0, top: 0, height: 0 }, false);
