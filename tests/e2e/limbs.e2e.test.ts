@@ -85,7 +85,9 @@ describe('Limbs view in headless Chromium', () => {
     // The subject faced 34.4°; tell the view 0°, and align from the still pose alone.
     if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
     await page.fill('#limb-facing', '0');
+    // (The field holds the windows the last analysis found.)
     await page.uncheck('#limb-flexions-auto');
+    await page.fill('#limb-flexions', '');
     await page.click('#limb-analyse');
     await page.waitForSelector('body[data-limbs=limb]', { timeout: 90_000 });
     const wrong = await knee();

@@ -115,6 +115,8 @@ export class LimbView implements Tab {
 
   /** The files of the session open in the Recordings view (analysed when the tab is shown). */
   setFiles(files: File[]): void {
+    // A demo's heading source was chosen for the simulation: the user's files get the default.
+    if (this.demo) this.el.heading.value = 'joints';
     this.files = files;
     this.result = undefined;
     this.demo = undefined;
