@@ -25,6 +25,9 @@ static const struct {
     {OP_SIM_SET_MOTION, "sim_set_motion"},
     {OP_SIM_SET_POSE, "sim_set_pose"},
     {OP_SIM_SET_ERROR_MODEL, "sim_set_error_model"},
+    {OP_TIME_BEACON, "time_beacon"},
+    {OP_START_LOG_SESSION, "start_log_session"},
+    {OP_SIM_SET_CLOCK_PPM, "sim_set_clock_ppm"},
 };
 
 static cJSON *num(double v) { return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull(); }
@@ -61,6 +64,7 @@ static const char *type_name(uint8_t t) {
     case MSG_CAL_SET: return "cal_set";
     case MSG_CALIBRATION: return "calibration";
     case MSG_CAL_ACK: return "cal_ack";
+    case MSG_TIME_SYNC: return "time_sync";
     default: return "?";
     }
 }
@@ -128,6 +132,11 @@ cJSON *message_to_json(const msg_t *m, uint8_t seq) {
         CAL_ACK_FIELDS(TO_S, TO_A)
         break;
     }
+    case MSG_TIME_SYNC: {
+        const msg_time_sync_t *v = &m->u.time_sync;
+        TIME_SYNC_FIELDS(TO_S, TO_A)
+        break;
+    }
     case MSG_COMMAND: {
         const msg_command_t *c = &m->u.command;
         for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
@@ -146,6 +155,9 @@ cJSON *message_to_json(const msg_t *m, uint8_t seq) {
             const sim_error_model_t *v = &c->arg.sim_error_model;
             SIM_ERROR_MODEL_FIELDS(TO_S, TO_A)
         }
+        if (c->opcode == OP_TIME_BEACON) cJSON_AddNumberToObject(o, "host_t_us", (double)c->arg.host_t_us);
+        if (c->opcode == OP_START_LOG_SESSION) cJSON_AddNumberToObject(o, "session_id", c->arg.session_id);
+        if (c->opcode == OP_SIM_SET_CLOCK_PPM) cJSON_AddItemToObject(o, "ppm", num(c->arg.clock_ppm));
         break;
     }
     default: break;
@@ -167,8 +179,9 @@ bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
     memset(m, 0, sizeof *m);
     *seq = (uint8_t)get(o, "seq");
     m->version = (uint8_t)get(o, "version");
-    static const uint8_t types[] = {MSG_SAMPLE, MSG_STATUS,  MSG_DEVICE_INFO, MSG_LOG_START,   MSG_COMMAND, MSG_ACK,
-                                    MSG_NACK,   MSG_CAL_GET, MSG_CAL_SET,     MSG_CALIBRATION, MSG_CAL_ACK};
+    static const uint8_t types[] = {MSG_SAMPLE,  MSG_STATUS,      MSG_DEVICE_INFO, MSG_LOG_START,
+                                    MSG_COMMAND, MSG_ACK,         MSG_NACK,        MSG_CAL_GET,
+                                    MSG_CAL_SET, MSG_CALIBRATION, MSG_CAL_ACK,     MSG_TIME_SYNC};
     m->type = 0;
     for (size_t i = 0; i < sizeof types; i++)
         if (strcmp(type_name(types[i]), t->valuestring) == 0) m->type = types[i];
@@ -234,6 +247,11 @@ bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
         CAL_ACK_FIELDS(FROM_S, FROM_A)
         return true;
     }
+    case MSG_TIME_SYNC: {
+        msg_time_sync_t *v = &m->u.time_sync;
+        TIME_SYNC_FIELDS(FROM_S, FROM_A)
+        return true;
+    }
     case MSG_COMMAND: {
         msg_command_t *c = &m->u.command;
         const cJSON *name = cJSON_GetObjectItem(o, "command");
@@ -254,6 +272,9 @@ bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
             sim_error_model_t *v = &c->arg.sim_error_model;
             SIM_ERROR_MODEL_FIELDS(FROM_S, FROM_A)
         }
+        if (c->opcode == OP_TIME_BEACON) c->arg.host_t_us = (uint64_t)get(o, "host_t_us");
+        if (c->opcode == OP_START_LOG_SESSION) c->arg.session_id = (uint32_t)get(o, "session_id");
+        if (c->opcode == OP_SIM_SET_CLOCK_PPM) c->arg.clock_ppm = (float)get(o, "ppm");
         return c->opcode != 0;
     }
     default: return false;

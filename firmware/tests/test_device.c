@@ -554,6 +554,29 @@ static void test_slow_link_drops_whole_samples(void **state) {
     assert_int_equal(decode_stats_errors(&link_state.dec.stats), 0); /* no half frames */
 }
 
+/* sim_set_clock_ppm: the time base runs fast (or slow) from the time it shows, so t_us stays
+ * continuous; the samples follow it (a crystal off its rate). */
+static void test_clock_rate(void **state) {
+    (void)state;
+    static rig_t r;
+    memset(&r, 0, sizeof r);
+    rig_boot(&r, false, NULL);
+    const uint64_t timer0 = 5000000;
+    assert_int_equal(device_clock_us(&r.dev, timer0), timer0); /* the timer itself after boot */
+    msg_t m = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_CLOCK_PPM, .arg.clock_ppm = 40.0f}};
+    send_msg(&r, &m);
+    expect_ack(OP_SIM_SET_CLOCK_PPM);
+    assert_int_equal(device_clock_us(&r.dev, timer0), timer0);
+    assert_int_equal(device_clock_us(&r.dev, timer0 + 1000000000u), timer0 + 1000040000u); /* +40 ms in 1000 s */
+    m.u.command.arg.clock_ppm = -25.5f;                                                    /* from where it is now */
+    send_msg(&r, &m);
+    expect_ack(OP_SIM_SET_CLOCK_PPM);
+    assert_int_equal(device_clock_us(&r.dev, timer0 + 2000000000u), timer0 + 1000040000u + 999974500u);
+    m.u.command.arg.clock_ppm = 1001.0f;
+    send_msg(&r, &m);
+    expect_nack(NACK_BAD_ARGUMENT);
+}
+
 static void test_sd_log_session(void **state) {
     (void)state;
     assert_int_equal(system("rm -f dev_sd.img && truncate -s 512M dev_sd.img && mkfs.fat -F 32 dev_sd.img >/dev/null"),
@@ -566,9 +589,16 @@ static void test_sd_log_session(void **state) {
     static rig_t r;
     memset(&r, 0, sizeof r);
     rig_boot(&r, false, &log);
-    command(&r, OP_START_LOG, 0);
-    expect_ack(OP_START_LOG);
-    run_for(&r, 3000000);
+    msg_t start = {.type = MSG_COMMAND, .u.command = {.opcode = OP_START_LOG_SESSION, .arg.session_id = 0xC0FFEE01u}};
+    send_msg(&r, &start);
+    expect_ack(OP_START_LOG_SESSION);
+    run_for(&r, 1500000);
+    /* A beacon while logging: answered, and its pair written into the file too. */
+    msg_t beacon = {.type = MSG_COMMAND, .u.command = {.opcode = OP_TIME_BEACON, .arg.host_t_us = 1765962000123456u}};
+    send_msg(&r, &beacon);
+    assert_int_equal(last(MSG_TIME_SYNC)->u.time_sync.host_t_us, 1765962000123456u);
+    assert_int_equal(last(MSG_TIME_SYNC)->u.time_sync.t_us, t_us);
+    run_for(&r, 1500000);
     command(&r, OP_GET_STATUS, 0);
     assert_int_equal(last(MSG_STATUS)->u.status.sd_state, SD_LOGGING);
     assert_int_equal(last(MSG_STATUS)->u.status.log_file, 1);
@@ -588,7 +618,8 @@ static void test_sd_log_session(void **state) {
     assert_non_null(f);
     decoder_t d;
     decoder_init(&d);
-    int c, k = 0, samples = 0, statuses = 0;
+    int c, k = 0, samples = 0, statuses = 0, syncs = 0;
+    uint32_t session_id = 0;
     uint8_t types[4] = {0};
     while ((c = fgetc(f)) != EOF) {
         msg_t m;
@@ -597,6 +628,11 @@ static void test_sd_log_session(void **state) {
         if (decoder_push(&d, (uint8_t)c, &seq, &m, &rej) != DECODE_MESSAGE) continue;
         if (k < 4) types[k] = m.type;
         k++;
+        if (m.type == MSG_LOG_START) session_id = m.u.log_start.session_id;
+        if (m.type == MSG_TIME_SYNC) {
+            syncs++;
+            assert_int_equal(m.u.time_sync.host_t_us, 1765962000123456u);
+        }
         if (m.type == MSG_SAMPLE) {
             samples++;
             assert_true(m.u.sample.flags & SAMPLE_LOGGING);
@@ -612,6 +648,8 @@ static void test_sd_log_session(void **state) {
     assert_int_equal(types[1], MSG_DEVICE_INFO);
     assert_int_equal(types[2], MSG_CALIBRATION);
     assert_int_equal(types[3], MSG_SAMPLE);
+    assert_int_equal(session_id, 0xC0FFEE01u);
+    assert_int_equal(syncs, 1);
     assert_in_range(statuses, 2, 4); /* one a second over 3 s */
     assert_in_range(samples, 299, 301);
     assert_int_equal(decode_stats_errors(&d.stats), 0);
@@ -633,6 +671,7 @@ int main(void) {
         cmocka_unit_test(test_a_sensor_that_stops_converting_is_restarted),
         cmocka_unit_test(test_a_save_while_streaming_counts_the_lost_second),
         cmocka_unit_test(test_slow_link_drops_whole_samples),
+        cmocka_unit_test(test_clock_rate),
         cmocka_unit_test(test_sd_log_session),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -75,6 +75,7 @@ static bool is_answer(const msg_t *m) {
     case MSG_DEVICE_INFO: return m->u.device_info.req_type != 0;
     case MSG_CALIBRATION: return m->u.calibration.req_type != 0;
     case MSG_CAL_ACK: return m->u.cal_ack.req_type != 0;
+    case MSG_TIME_SYNC: return m->u.time_sync.req_type != 0;
     default: return false;
     }
 }

@@ -33,7 +33,7 @@ describe('sendAndVerify', () => {
     const c = channel();
     const lines: string[] = [];
     const g = await sendAndVerify(c, BLOCK, 4, (l) => lines.push(l), FAST);
-    expect(c.requests.map((r) => (r.kind === 'cal_set' ? 'cal_set' : r.name))).toEqual(['cal_set', 'cal_get', 'save_calibration']);
+    expect(c.requests.map((r) => (r.kind === 'command' ? r.name : r.kind))).toEqual(['cal_set', 'cal_get', 'save_calibration']);
     const set = c.requests[0];
     expect(set.kind === 'cal_set' && [set.calSeq, set.flags, set.coefficients]).toEqual([4, 3, BLOCK.coefficients]);
     // Only this node's calibrated samples count: the module is at rest, 1 g.
@@ -57,7 +57,7 @@ describe('sendAndVerify', () => {
     await expect(sendAndVerify(c, BLOCK, 0, () => {}, FAST)).rejects.toThrow(
       'the calibration read back differs from the one sent (coefficients 7)',
     );
-    expect(c.requests.map((r) => (r.kind === 'cal_set' ? 'cal_set' : r.name))).toEqual(['cal_set', 'cal_get']);
+    expect(c.requests.map((r) => (r.kind === 'command' ? r.name : r.kind))).toEqual(['cal_set', 'cal_get']);
   });
 
   it('fails when the flags read back differ', async () => {
@@ -90,6 +90,7 @@ describe('sendAndVerify through the live stack', () => {
         handshakeTries: 5,
         handshakeIntervalMs: 50,
         retryDelayMs: () => 30,
+        beaconIntervalMs: 100,
       },
     );
     const port = new FakeSerialPort();

@@ -11,7 +11,7 @@ import { FakeModule } from './fake-module';
 import { FakeSerialPort } from './fake-serial-port';
 import { InProcessLiveWorker } from './in-process-worker';
 
-const FAST = { handshakeTries: 5, handshakeIntervalMs: 50, retryDelayMs: () => 30 };
+const FAST = { handshakeTries: 5, handshakeIntervalMs: 50, retryDelayMs: () => 30, beaconIntervalMs: 100 };
 
 /** What the manager reported, per link. */
 class EventLog {

@@ -103,7 +103,8 @@ fn cases() -> BTreeMap<String, Value> {
     c.insert("stream_all_messages".into(), case("every message in one stream, after an idle delimiter", all, false));
 
     let mut v1 = vec![0u8];
-    for (i, m) in msgs.iter().enumerate() {
+    // TIME_SYNC is a revision-1 addition to version 2: no version-1 module sends it.
+    for (i, m) in msgs.iter().enumerate().filter(|(_, m)| m.msg_type() != msg_type::TIME_SYNC) {
         encode_version_into(m, 1, i as u8, &mut v1);
     }
     c.insert(
@@ -375,9 +376,28 @@ fn cases() -> BTreeMap<String, Value> {
     };
     let mut b = Vec::new();
     header(2, &mut b);
+    // A beacon's TIME_SYNC, as logged while connected (revision 1).
+    let sync = msgs.iter().find(|m| matches!(m, Message::TimeSync(_))).unwrap();
+    encode_into(sync, 7, &mut b);
     c.insert(
         "log_file".into(),
-        case("an SD log file: 0x00, log_start, device_info, calibration, samples, a status", b, false),
+        case(
+            "an SD log file: 0x00, log_start (with its session_id), device_info, calibration, samples, a status, the \
+             time_sync of a beacon",
+            b,
+            false,
+        ),
+    );
+    let start = msgs.iter().find(|m| matches!(m, Message::LogStart(_))).unwrap();
+    let mut p = payload(start);
+    p.truncate(wasm_fusion::protocol::messages::LOG_START_BASE_LEN);
+    c.insert(
+        "log_start_revision_0".into(),
+        case(
+            "a version-2 LOG_START of firmware before revision 1: 12 bytes, no session_id (read as 0)",
+            raw(2, msg_type::LOG_START, 0, &p),
+            false,
+        ),
     );
     let mut b = Vec::new();
     header(1, &mut b);
@@ -474,7 +494,7 @@ fn device_cases() -> BTreeMap<String, Value> {
                     10,
                     COMMAND,
                     GET_INFO,
-                    json!({"protocol_version": 2, "protocol_revision": 0, "max_rate_hz": 100}),
+                    json!({"protocol_version": 2, "protocol_revision": 1, "max_rate_hz": 100}),
                 )],
             )
             .send(
@@ -519,6 +539,56 @@ fn device_cases() -> BTreeMap<String, Value> {
             )
             .send("stop_log without a log open: ACK (idempotent)", cmd(Command::StopLog, 23), vec![ack(23, STOP_LOG)])
             .done("every request gets one answer that names it (req_seq, req_type, opcode); a device fresh from boot"),
+    );
+
+    let host_t_us = 1_765_962_000_123_456u64;
+    c.insert(
+        "time_sync".into(),
+        Exchange::new()
+            .send(
+                "time_beacon: TIME_SYNC answering it, the host's clock echoed as sent",
+                cmd(Command::TimeBeacon { host_t_us }, 30),
+                vec![answer("time_sync", 30, COMMAND, TIME_BEACON, json!({"host_t_us": host_t_us}))],
+            )
+            .send(
+                "a second beacon while streaming: answered in turn",
+                {
+                    let mut b = cmd(Command::StartStream, 31);
+                    b.extend(cmd(Command::TimeBeacon { host_t_us: host_t_us + 1_000_000 }, 32));
+                    b
+                },
+                vec![
+                    ack(31, START_STREAM),
+                    answer("time_sync", 32, COMMAND, TIME_BEACON, json!({"host_t_us": host_t_us + 1_000_000})),
+                ],
+            )
+            .send("stop_stream", cmd(Command::StopStream, 33), vec![ack(33, STOP_STREAM)])
+            .send(
+                "start_log_session without an SD card: NACK sd_error, as start_log",
+                cmd(Command::StartLogSession { session_id: 0x5EC0_0001 }, 34),
+                vec![nack(34, COMMAND, START_LOG_SESSION, nack_reason::SD_ERROR)],
+            )
+            .send(
+                "sim_set_clock_ppm 40 (test-only): ACK",
+                cmd(Command::SimSetClockPpm { ppm: 40.0 }, 35),
+                vec![ack(35, SIM_SET_CLOCK_PPM)],
+            )
+            .send(
+                "sim_set_clock_ppm beyond ±1000: NACK bad_argument",
+                cmd(Command::SimSetClockPpm { ppm: 1500.0 }, 36),
+                vec![nack(36, COMMAND, SIM_SET_CLOCK_PPM, nack_reason::BAD_ARGUMENT)],
+            )
+            .send(
+                "sim_set_clock_ppm NaN: NACK bad_argument",
+                cmd(Command::SimSetClockPpm { ppm: f32::NAN }, 37),
+                vec![nack(37, COMMAND, SIM_SET_CLOCK_PPM, nack_reason::BAD_ARGUMENT)],
+            )
+            .send(
+                "sim_set_clock_ppm 0: ACK (the crystal's own rate again)",
+                cmd(Command::SimSetClockPpm { ppm: 0.0 }, 38),
+                vec![ack(38, SIM_SET_CLOCK_PPM)],
+            )
+            .done("time sync (revision 1): every time_beacon is answered by a TIME_SYNC naming it; the test-only clock rate"),
     );
 
     let mut identity = Calibration::identity();
@@ -898,7 +968,7 @@ fn vectors_cover_every_error_counter_and_message_type() {
     for (k, n) in &counters {
         assert!(*n > 0, "no vector exercises {k}");
     }
-    assert_eq!(types.len(), 11, "{types:?}");
+    assert_eq!(types.len(), 12, "{types:?}");
     assert_eq!(versions.into_iter().collect::<Vec<_>>(), vec![1, 2]);
 }
 

@@ -89,6 +89,31 @@ static void send_status(device_t *d, request_t q, uint64_t now_us) {
 
 static void restart_timing(device_t *d, uint64_t now_us) { d->next_sample_us = now_us; }
 
+uint64_t device_clock_us(device_t *d, uint64_t timer_us) {
+    d->last_timer_us = timer_us;
+    if (d->clock_ppb == 0) return timer_us - d->anchor_timer_us + d->anchor_clock_us;
+    const int64_t dt_us = (int64_t)(timer_us - d->anchor_timer_us);
+    /* |ppb| ≤ 1e6 and dt < 2^43 µs (100 days): the product stays within int64. */
+    return d->anchor_clock_us + (uint64_t)(dt_us + dt_us * d->clock_ppb / 1000000000);
+}
+
+#if FW_SIMULATED
+/* The clock runs at the new rate from now on, continuing from the time it shows now. */
+static void set_clock_ppb(device_t *d, int32_t ppb) {
+    const uint64_t timer_us = d->last_timer_us;
+    d->anchor_clock_us = device_clock_us(d, timer_us);
+    d->anchor_timer_us = timer_us;
+    d->clock_ppb = ppb;
+}
+#endif
+
+static int start_log(device_t *d, uint32_t session_id, uint64_t now_us) {
+    if (!d->log || supply_low(d)) return -1;
+    msg_t info = {.type = MSG_DEVICE_INFO}, cal = {.type = MSG_CALIBRATION, .u.calibration.block = d->cal};
+    device_info(d, unasked, &info.u.device_info);
+    return sd_log_start(d->log, now_us, d->rate_hz, session_id, &info, &cal);
+}
+
 void device_init(device_t *d, const device_io_t *io, spi_dev_t imu_g, spi_dev_t imu_xm, const flash_dev_t *flash,
                  sd_log_t *log, lsm9ds0_sim_t *sim, const uint8_t serial[12], uint64_t now_us) {
     memset(d, 0, sizeof *d);
@@ -136,18 +161,23 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
         d->rate_hz = c->arg.rate_hz;
         restart_timing(d, now_us);
         break;
-    case OP_START_LOG: {
-        if (!d->log || supply_low(d)) {
-            nack(d, seq, MSG_COMMAND, op, NACK_SD_ERROR);
-            return;
-        }
-        msg_t info = {.type = MSG_DEVICE_INFO}, cal = {.type = MSG_CALIBRATION, .u.calibration.block = d->cal};
-        device_info(d, unasked, &info.u.device_info);
-        if (sd_log_start(d->log, now_us, d->rate_hz, &info, &cal) != 0) {
+    case OP_START_LOG:
+    case OP_START_LOG_SESSION:
+        if (start_log(d, op == OP_START_LOG_SESSION ? c->arg.session_id : 0, now_us) != 0) {
             nack(d, seq, MSG_COMMAND, op, NACK_SD_ERROR);
             return;
         }
         break;
+    case OP_TIME_BEACON: {
+        /* The pair of clocks goes to the host and, while logging, into the file: a log maps onto
+         * the host's time base later without the link (docs/protocol.md, "Time sync"). */
+        msg_t m = {
+            .type = MSG_TIME_SYNC,
+            .u.time_sync = {
+                .req_seq = seq, .req_type = MSG_COMMAND, .opcode = op, .host_t_us = c->arg.host_t_us, .t_us = now_us}};
+        send(d, &m, false);
+        if (d->log && sd_log_is_open(d->log)) sd_log_write(d->log, &m);
+        return;
     }
     case OP_STOP_LOG:
         if (d->log && sd_log_stop(d->log) != 0) {
@@ -204,6 +234,13 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
             return;
         }
         d->sim->errors = c->arg.sim_error_model;
+        break;
+    case OP_SIM_SET_CLOCK_PPM:
+        if (!isfinite(c->arg.clock_ppm) || fabsf(c->arg.clock_ppm) > 1000.0f) {
+            nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);
+            return;
+        }
+        set_clock_ppb(d, (int32_t)lroundf(c->arg.clock_ppm * 1000.0f));
         break;
 #endif
     default: nack(d, seq, MSG_COMMAND, op, NACK_UNKNOWN_COMMAND); return;

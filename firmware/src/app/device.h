@@ -70,11 +70,19 @@ typedef struct {
     uint8_t tx_seq;
     uint32_t samples_dropped;
     decoder_t rx;
+    /* The time base (device_clock_us): the timer, or in the simulated build the timer running
+     * clock_ppb parts per billion fast from (anchor_timer_us, anchor_clock_us) on. */
+    int32_t clock_ppb;
+    uint64_t anchor_timer_us, anchor_clock_us, last_timer_us;
 } device_t;
 
 /* Bring the device up: sensor (WHO_AM_I, ranges), calibration from flash or the identity. */
 void device_init(device_t *d, const device_io_t *io, spi_dev_t imu_g, spi_dev_t imu_xm, const flash_dev_t *flash,
                  sd_log_t *log, lsm9ds0_sim_t *sim, const uint8_t serial[12], uint64_t now_us);
+/* The device's time base at this timer reading (µs since boot): every t_us the device sends or
+ * logs, and the now_us given to device_rx and device_poll. The timer itself, except after the
+ * test-only sim_set_clock_ppm (a crystal that runs fast or slow, for the time-sync tests). */
+uint64_t device_clock_us(device_t *d, uint64_t timer_us);
 /* Feed received link bytes (commands). */
 void device_rx(device_t *d, const uint8_t *data, size_t n, uint64_t now_us);
 /* Call often (at least every millisecond): takes a sample when one is due, sends status, syncs

@@ -107,8 +107,8 @@ void fw_init(void) {
 void fw_step(void) {
     uint8_t rx[64];
     size_t n = usart1_read(rx, sizeof rx);
-    if (n) device_rx(&device, rx, n, time_us());
-    const uint64_t now = time_us();
+    if (n) device_rx(&device, rx, n, device_clock_us(&device, time_us()));
+    const uint64_t now = device_clock_us(&device, time_us());
     device_poll(&device, now);
     /* The watchdog is fed only while samples are being taken: a loop that runs but no longer
      * samples resets the module too. */

@@ -27,7 +27,8 @@ static int put(sd_log_t *l, const msg_t *m) {
     return r ? -1 : 0;
 }
 
-int sd_log_start(sd_log_t *l, uint64_t now_us, uint8_t rate_hz, const msg_t *device_info, const msg_t *calibration) {
+int sd_log_start(sd_log_t *l, uint64_t now_us, uint8_t rate_hz, uint32_t session_id, const msg_t *device_info,
+                 const msg_t *calibration) {
     if (!l->mounted) return -1;
     if (l->file.open) sd_log_stop(l);
     uint32_t n = fat32_next_number(&l->fs, "LOG", "BIN");
@@ -44,8 +45,10 @@ int sd_log_start(sd_log_t *l, uint64_t now_us, uint8_t rate_hz, const msg_t *dev
     l->file_no = (uint16_t)((name[3] - '0') * 10000 + (name[4] - '0') * 1000 + (name[5] - '0') * 100 +
                             (name[6] - '0') * 10 + (name[7] - '0'));
     const uint8_t idle = 0; /* a leading delimiter, as the spec's file header */
-    msg_t start = {.type = MSG_LOG_START,
-                   .u.log_start = {.log_format = 1, .file_no = l->file_no, .t_us = now_us, .rate_hz = rate_hz}};
+    msg_t start = {
+        .type = MSG_LOG_START,
+        .u.log_start = {
+            .log_format = 1, .file_no = l->file_no, .t_us = now_us, .rate_hz = rate_hz, .session_id = session_id}};
     if (fat32_append(&l->file, &idle, 1) || put(l, &start) || put(l, device_info) || put(l, calibration) ||
         fat32_sync(&l->file)) {
         l->error = true;

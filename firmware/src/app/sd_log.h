@@ -20,7 +20,9 @@ typedef struct {
 
 /* Mount the card; a missing or unreadable card is reported as SD_ABSENT / SD_ERROR. */
 void sd_log_init(sd_log_t *l, const block_dev_t *bd);
-int sd_log_start(sd_log_t *l, uint64_t now_us, uint8_t rate_hz, const msg_t *device_info, const msg_t *calibration);
+/* A new file whose LOG_START carries session_id (0: not started as part of a session). */
+int sd_log_start(sd_log_t *l, uint64_t now_us, uint8_t rate_hz, uint32_t session_id, const msg_t *device_info,
+                 const msg_t *calibration);
 int sd_log_write(sd_log_t *l, const msg_t *m);
 void sd_log_tick(sd_log_t *l, uint64_t now_us); /* once a second: sync */
 int sd_log_stop(sd_log_t *l);

@@ -25,6 +25,8 @@ DEFINE_CODEC(status_v1, msg_status_t, STATUS_V1_FIELDS)
 DEFINE_CODEC(device_info, msg_device_info_t, DEVICE_INFO_FIELDS)
 DEFINE_CODEC(device_info_v1, msg_device_info_t, DEVICE_INFO_V1_FIELDS)
 DEFINE_CODEC(log_start, msg_log_start_t, LOG_START_FIELDS)
+DEFINE_CODEC(log_start_base, msg_log_start_t, LOG_START_BASE_FIELDS)
+DEFINE_CODEC(time_sync, msg_time_sync_t, TIME_SYNC_FIELDS)
 DEFINE_CODEC(ack, msg_ack_t, ACK_FIELDS)
 DEFINE_CODEC(nack, msg_nack_t, NACK_FIELDS)
 DEFINE_CODEC(calibration, calibration_t, CALIBRATION_FIELDS)
@@ -40,6 +42,8 @@ _Static_assert(status_v1_LEN == 26 && status_LEN == 29, "STATUS layout");
 _Static_assert(device_info_v1_LEN == 35 && device_info_LEN == 39, "DEVICE_INFO layout");
 _Static_assert(calibration_LEN == CALIBRATION_LEN, "CALIBRATION layout");
 _Static_assert(cal_ack_LEN == 11, "CAL_ACK layout");
+_Static_assert(log_start_base_LEN == 12 && log_start_LEN == 16, "LOG_START layout");
+_Static_assert(time_sync_LEN == 19, "TIME_SYNC layout");
 _Static_assert(sim_error_model_LEN == 108, "sim_set_error_model layout");
 
 /* The CALIBRATION message: reply fields, then the block (version 1: the block only). */
@@ -62,7 +66,8 @@ int msg_payload_len(uint8_t version, uint8_t type) {
     case MSG_SAMPLE: return sample_LEN;
     case MSG_STATUS: return v2 ? status_LEN : status_v1_LEN;
     case MSG_DEVICE_INFO: return v2 ? device_info_LEN : device_info_v1_LEN;
-    case MSG_LOG_START: return log_start_LEN;
+    case MSG_LOG_START: return log_start_base_LEN; /* + session_id (revision 1), read when present */
+    case MSG_TIME_SYNC: return v2 ? time_sync_LEN : -1;
     case MSG_ACK: return ack_LEN;
     case MSG_NACK: return nack_LEN;
     case MSG_CAL_GET: return 0;
@@ -90,6 +95,9 @@ int msg_command_args_len(uint8_t opcode) {
     case OP_SIM_SET_MOTION: return sim_motion_LEN;
     case OP_SIM_SET_POSE: return sim_pose_LEN;
     case OP_SIM_SET_ERROR_MODEL: return sim_error_model_LEN;
+    case OP_TIME_BEACON: return 8;
+    case OP_START_LOG_SESSION:
+    case OP_SIM_SET_CLOCK_PPM: return 4;
     default: return -1;
     }
 }
@@ -107,6 +115,7 @@ size_t msg_pack(const msg_t *m, uint8_t *payload) {
     case MSG_CAL_SET: p = put_calibration(p, &m->u.cal_set); break;
     case MSG_CALIBRATION: p = put_calibration_msg(p, &m->u.calibration); break;
     case MSG_CAL_ACK: p = put_cal_ack(p, &m->u.cal_ack); break;
+    case MSG_TIME_SYNC: p = put_time_sync(p, &m->u.time_sync); break;
     case MSG_COMMAND: {
         const msg_command_t *c = &m->u.command;
         le_put_u8(&p, c->opcode);
@@ -116,6 +125,9 @@ size_t msg_pack(const msg_t *m, uint8_t *payload) {
         case OP_SIM_SET_MOTION: p = put_sim_motion(p, &c->arg.sim_motion); break;
         case OP_SIM_SET_POSE: p = put_sim_pose(p, &c->arg.sim_pose); break;
         case OP_SIM_SET_ERROR_MODEL: p = put_sim_error_model(p, &c->arg.sim_error_model); break;
+        case OP_TIME_BEACON: le_put_u64(&p, c->arg.host_t_us); break;
+        case OP_START_LOG_SESSION: le_put_u32(&p, c->arg.session_id); break;
+        case OP_SIM_SET_CLOCK_PPM: le_put_f32(&p, c->arg.clock_ppm); break;
         default: break;
         }
         break;
@@ -146,7 +158,12 @@ msg_status_code_t msg_unpack(uint8_t version, uint8_t type, const uint8_t *paylo
         if (v2) get_device_info(p, &m->u.device_info);
         else get_device_info_v1(p, &m->u.device_info);
         break;
-    case MSG_LOG_START: get_log_start(p, &m->u.log_start); break;
+    case MSG_LOG_START:
+        m->u.log_start = (msg_log_start_t){0};
+        if (len >= log_start_LEN) get_log_start(p, &m->u.log_start);
+        else get_log_start_base(p, &m->u.log_start);
+        break;
+    case MSG_TIME_SYNC: get_time_sync(p, &m->u.time_sync); break;
     case MSG_ACK: get_ack(p, &m->u.ack); break;
     case MSG_NACK: get_nack(p, &m->u.nack); break;
     case MSG_CAL_GET: break;
@@ -173,6 +190,9 @@ msg_status_code_t msg_unpack(uint8_t version, uint8_t type, const uint8_t *paylo
         case OP_SIM_SET_MOTION: get_sim_motion(p, &c->arg.sim_motion); break;
         case OP_SIM_SET_POSE: get_sim_pose(p, &c->arg.sim_pose); break;
         case OP_SIM_SET_ERROR_MODEL: get_sim_error_model(p, &c->arg.sim_error_model); break;
+        case OP_TIME_BEACON: c->arg.host_t_us = le_get_u64(&p); break;
+        case OP_START_LOG_SESSION: c->arg.session_id = le_get_u32(&p); break;
+        case OP_SIM_SET_CLOCK_PPM: c->arg.clock_ppm = le_get_f32(&p); break;
         default: break;
         }
         break;

@@ -14,13 +14,16 @@
 
 #define PROTOCOL_VERSION 2u
 /* Additions within version 2 this firmware has (DEVICE_INFO protocol_revision). */
-#define PROTOCOL_REVISION 0u
+/* 1: time sync (time_beacon, TIME_SYNC), sessions (start_log_session, LOG_START session_id), the
+ * test-only clock rate. */
+#define PROTOCOL_REVISION 1u
 
 enum msg_type {
     MSG_SAMPLE = 0x01,
     MSG_STATUS = 0x02,
     MSG_DEVICE_INFO = 0x03,
     MSG_LOG_START = 0x04,
+    MSG_TIME_SYNC = 0x05, /* revision 1: the answer to time_beacon, also logged */
     MSG_COMMAND = 0x10,
     MSG_ACK = 0x11,
     MSG_NACK = 0x12,
@@ -41,10 +44,13 @@ enum opcode {
     OP_REBOOT = 0x08,
     OP_GET_INFO = 0x09,
     OP_GET_STATUS = 0x0A,
-    OP_SIM_SET_MOTION = 0x80, /* test-only: simulated-sensor build */
+    OP_TIME_BEACON = 0x0B,       /* revision 1 */
+    OP_START_LOG_SESSION = 0x0C, /* revision 1 */
+    OP_SIM_SET_MOTION = 0x80,    /* test-only: simulated-sensor build */
     /* 0x81 retired (sim_set_errors, per-axis gain + offset): superseded by 0x83, now unknown. */
     OP_SIM_SET_POSE = 0x82,
     OP_SIM_SET_ERROR_MODEL = 0x83,
+    OP_SIM_SET_CLOCK_PPM = 0x84, /* revision 1 */
 };
 
 enum nack_reason {
@@ -117,7 +123,10 @@ enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2, SIM_TUMBLE = 3 
     S(u8, mag_range_gauss) S(u16, gyr_range_dps) S(f32, acc_mg_per_lsb) S(f32, gyr_mdps_per_lsb)               \
     S(f32, mag_mgauss_per_lsb) S(u8, max_rate_hz)
 #define DEVICE_INFO_FIELDS(S, A) REPLY_FIELDS(S, A) DEVICE_INFO_V1_FIELDS(S, A) S(u8, protocol_revision)
-#define LOG_START_FIELDS(S, A) S(u8, log_format) S(u16, file_no) S(u64, t_us) S(u8, rate_hz)
+/* Version 1 and version 2 revision 0 end before session_id (12 bytes): read as 0. */
+#define LOG_START_BASE_FIELDS(S, A) S(u8, log_format) S(u16, file_no) S(u64, t_us) S(u8, rate_hz)
+#define LOG_START_FIELDS(S, A) LOG_START_BASE_FIELDS(S, A) S(u32, session_id)
+#define TIME_SYNC_FIELDS(S, A) REPLY_FIELDS(S, A) S(u64, host_t_us) S(u64, t_us)
 #define ACK_FIELDS(S, A) REPLY_FIELDS(S, A)
 #define NACK_FIELDS(S, A) REPLY_FIELDS(S, A) S(u8, reason)
 /* Calibration coefficients (model in docs/protocol.md): the CRC covers every field before it. */
@@ -145,6 +154,7 @@ typedef struct { SAMPLE_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_sample_t;
 typedef struct { STATUS_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_status_t;
 typedef struct { DEVICE_INFO_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_device_info_t;
 typedef struct { LOG_START_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_log_start_t;
+typedef struct { TIME_SYNC_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_time_sync_t;
 typedef struct { ACK_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_ack_t;
 typedef struct { NACK_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_nack_t;
 typedef struct { CALIBRATION_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } calibration_t;
@@ -164,6 +174,9 @@ typedef struct {
         sim_motion_t sim_motion;
         sim_pose_t sim_pose;
         sim_error_model_t sim_error_model;
+        uint64_t host_t_us;  /* time_beacon */
+        uint32_t session_id; /* start_log_session */
+        float clock_ppm;     /* sim_set_clock_ppm */
     } arg;
 } msg_command_t;
 
@@ -181,6 +194,7 @@ typedef struct {
         calibration_t cal_set; /* MSG_CAL_SET */
         msg_calibration_t calibration;
         msg_cal_ack_t cal_ack;
+        msg_time_sync_t time_sync;
     } u;
 } msg_t;
 

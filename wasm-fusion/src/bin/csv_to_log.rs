@@ -79,7 +79,7 @@ fn main() {
         out.extend(encode(&m, seq[node]));
         seq[node] = seq[node].wrapping_add(1);
     };
-    put(Message::LogStart(LogStart { log_format: 1, file_no: 1, t_us: t0_us, rate_hz }), 0, &mut out);
+    put(Message::LogStart(LogStart { log_format: 1, file_no: 1, t_us: t0_us, rate_hz, session_id: 0 }), 0, &mut out);
     put(Message::DeviceInfo(info), 0, &mut out);
     put(Message::Calibration { reply: Reply::NONE, block: Calibration::identity() }, 0, &mut out);
     let (acc_ms2_per_lsb, gyr_rad_s_per_lsb, mag_ut_per_lsb) = (

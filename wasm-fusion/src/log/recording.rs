@@ -5,6 +5,8 @@ use super::broad_csv;
 use super::physical_units::{MagUnit, PhysicalSamples, SensorModels};
 use super::sd_log::{self, LogReader, LogReport};
 use crate::protocol::messages::DeviceInfo;
+use crate::sync::session_alignment::{align_session, ModuleAlignment, ModuleClock};
+use crate::sync::sync_event::MotionTrack;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RecordingFormat {
@@ -29,6 +31,15 @@ pub struct ModuleRecording {
     pub missing_samples: u32,
     /// Times the module's clock started again (each a marked gap, `sd_log::RESTART_GAP_US`).
     pub restarts: u32,
+    /// The module's clock at `t_s` = 0 (µs since its boot; logs only).
+    pub device_t0_us: u64,
+    /// Time-sync pairs it logged or answered: host µs, module µs.
+    pub time_sync: Vec<(u64, u64)>,
+    /// The session its log was started in (`start_log_session`), if any.
+    pub session_id: Option<u32>,
+    /// How `t_s` was put on the session's time base ([`Recording::align_session`]); `None`: the
+    /// module's own clock.
+    pub alignment: Option<ModuleAlignment>,
 }
 
 impl ModuleRecording {
@@ -83,6 +94,7 @@ impl Recording {
     /// calibration, battery) stays the first file's; the damage counts add up, the located
     /// stretches stay the first file's (their offsets are within one file).
     pub fn absorb(&mut self, other: Recording) {
+        debug_assert!(self.modules.iter().all(|m| m.alignment.is_none()), "absorb before align_session");
         self.modules.extend(other.modules);
         self.calibrated &= other.calibrated;
         match (&mut self.report, other.report) {
@@ -106,6 +118,35 @@ impl Recording {
             }
             (a @ None, b) => *a = b,
             _ => {}
+        }
+    }
+}
+
+impl Recording {
+    /// Put every module's `t_s` on the session's time base (time-sync beacons, else sync events,
+    /// else the starts: `crate::sync::session_alignment`), once all files of the session are in.
+    /// Does nothing the second time.
+    pub fn align_session(&mut self) {
+        if self.format != RecordingFormat::Log || self.modules.iter().any(|m| m.alignment.is_some()) {
+            return;
+        }
+        let clocks: Vec<ModuleClock> = self
+            .modules
+            .iter()
+            .map(|m| ModuleClock {
+                motion: MotionTrack {
+                    t_s: &m.samples.t_s,
+                    acc_m_s2: &m.samples.acc_m_s2,
+                    gyr_rad_s: &m.samples.gyr_rad_s,
+                },
+                device_t0_us: m.device_t0_us,
+                beacons: &m.time_sync,
+            })
+            .collect();
+        let alignments = align_session(&clocks);
+        for (m, a) in self.modules.iter_mut().zip(alignments) {
+            m.samples.t_s.iter_mut().for_each(|t| *t = a.session_t_s(*t));
+            m.alignment = Some(a);
         }
     }
 }
@@ -235,6 +276,7 @@ fn open_text(bytes: &[u8]) -> Result<Recording, String> {
             truth_enu_wxyz: csv.truth_wxyz.iter().map(|&v| v as f32).collect(),
             missing_samples: 0,
             restarts: 0,
+            ..Default::default()
         }],
         device_info: None,
         calibrated: false,
@@ -269,6 +311,10 @@ fn recording_from_log(log: sd_log::LogFile) -> Result<Recording, String> {
                 truth_enu_wxyz: Vec::new(),
                 missing_samples: node.seq_gaps,
                 restarts: node.restarts,
+                device_t0_us: t0_us,
+                time_sync: node.time_sync.clone(),
+                session_id: log.log_start.map(|l| l.session_id).filter(|&id| id != 0),
+                alignment: None,
             }
         })
         .collect();

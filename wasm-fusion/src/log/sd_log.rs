@@ -25,6 +25,9 @@ pub struct NodeSamples {
     pub onboard_wxyz: Vec<f32>,
     /// SAMPLE flags (docs/protocol.md).
     pub flags: Vec<u16>,
+    /// Time-sync pairs the module logged or answered (docs/protocol.md, "Time sync"): host µs,
+    /// device µs (on the same axis as `t_us`, restarts included).
+    pub time_sync: Vec<(u64, u64)>,
     /// Frames missing according to the device's frame counter (lost before they were written).
     pub seq_gaps: u32,
     pub(crate) last_seq: Option<u8>,
@@ -306,6 +309,16 @@ impl LogReader {
                     node(&mut log.nodes, s.node_id).note_seq(d.seq);
                     log.status.push(*s);
                 }
+                Message::TimeSync(t) => {
+                    // A module's own file: its DEVICE_INFO names it before any sample.
+                    if let Some(id) = self.last_node.or(log.device_info.map(|i| i.node_id)) {
+                        let n = node(&mut log.nodes, id);
+                        n.note_seq(d.seq);
+                        n.time_sync.push((t.host_t_us, t.t_us.saturating_add(n.time_offset_us)));
+                    } else {
+                        log.report.ignored_frames += 1;
+                    }
+                }
                 other => {
                     match other {
                         Message::DeviceInfo(i) => log.device_info = log.device_info.or(Some(*i)),
@@ -363,7 +376,10 @@ mod tests {
             bytes.extend(encode(&m, seq));
             seq = seq.wrapping_add(1);
         };
-        put(Message::LogStart(LogStart { log_format: 1, file_no: 7, t_us: 1_000_000, rate_hz: 100 }), &mut bytes);
+        put(
+            Message::LogStart(LogStart { log_format: 1, file_no: 7, t_us: 1_000_000, rate_hz: 100, session_id: 0 }),
+            &mut bytes,
+        );
         put(Message::DeviceInfo(protocol_examples::device_info()), &mut bytes);
         put(Message::Calibration { reply: Reply::NONE, block: Calibration::identity() }, &mut bytes);
         for i in 0..n {

@@ -44,6 +44,7 @@ pub fn type_name(m: &Message) -> &'static str {
         Message::CalSet(_) => "cal_set",
         Message::Calibration { .. } => "calibration",
         Message::CalAck(_) => "cal_ack",
+        Message::TimeSync(_) => "time_sync",
     }
 }
 
@@ -76,6 +77,9 @@ fn command_name(c: &Command) -> &'static str {
         Command::SimSetMotion { .. } => "sim_set_motion",
         Command::SimSetPose { .. } => "sim_set_pose",
         Command::SimSetErrorModel(_) => "sim_set_error_model",
+        Command::TimeBeacon { .. } => "time_beacon",
+        Command::StartLogSession { .. } => "start_log_session",
+        Command::SimSetClockPpm { .. } => "sim_set_clock_ppm",
     }
 }
 
@@ -146,6 +150,7 @@ pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
             o.num("file_no", f64::from(l.file_no));
             o.num("t_us", l.t_us as f64);
             o.num("rate_hz", f64::from(l.rate_hz));
+            o.num("session_id", f64::from(l.session_id));
         }
         Message::Command(c) => {
             o.str("command", command_name(c));
@@ -164,6 +169,9 @@ pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
                     o.f32s("mag_matrix", &e.mag_matrix);
                     o.f32s("mag_offset", &e.mag_offset);
                 }
+                Command::TimeBeacon { host_t_us } => o.num("host_t_us", *host_t_us as f64),
+                Command::StartLogSession { session_id } => o.num("session_id", f64::from(*session_id)),
+                Command::SimSetClockPpm { ppm } => o.f32("ppm", *ppm),
                 _ => {}
             }
         }
@@ -174,6 +182,10 @@ pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
         Message::CalAck(a) => {
             o.num("cal_seq", f64::from(a.seq));
             o.num("crc", f64::from(a.crc));
+        }
+        Message::TimeSync(t) => {
+            o.num("host_t_us", t.host_t_us as f64);
+            o.num("t_us", t.t_us as f64);
         }
     }
 }

@@ -11,6 +11,8 @@ pub mod msg_type {
     pub const STATUS: u8 = 0x02;
     pub const DEVICE_INFO: u8 = 0x03;
     pub const LOG_START: u8 = 0x04;
+    /// Revision 1: the answer to a `time_beacon`, also written to the SD log.
+    pub const TIME_SYNC: u8 = 0x05;
     pub const COMMAND: u8 = 0x10;
     pub const ACK: u8 = 0x11;
     pub const NACK: u8 = 0x12;
@@ -33,11 +35,22 @@ pub mod opcode {
     pub const REBOOT: u8 = 0x08;
     pub const GET_INFO: u8 = 0x09;
     pub const GET_STATUS: u8 = 0x0A;
+    /// Revision 1: the host's clock, answered by TIME_SYNC (docs/protocol.md, "Time sync").
+    pub const TIME_BEACON: u8 = 0x0B;
+    /// Revision 1: `start_log` with a session id written into LOG_START.
+    pub const START_LOG_SESSION: u8 = 0x0C;
     pub const SIM_SET_MOTION: u8 = 0x80;
     // 0x81 retired (sim_set_errors, per-axis gain + offset): superseded by SIM_SET_ERROR_MODEL.
     pub const SIM_SET_POSE: u8 = 0x82;
     pub const SIM_SET_ERROR_MODEL: u8 = 0x83;
+    /// Revision 1: run the module's time base this many ppm fast (negative: slow).
+    pub const SIM_SET_CLOCK_PPM: u8 = 0x84;
 }
+
+/// The additions to version 2 this crate reads and a device of this edition reports in
+/// DEVICE_INFO `protocol_revision`: 1 = time sync (TIME_BEACON, TIME_SYNC), sessions
+/// (START_LOG_SESSION, LOG_START `session_id`) and the test-only clock rate.
+pub const PROTOCOL_REVISION: u8 = 1;
 
 /// Reasons carried by a NACK.
 pub mod nack_reason {
@@ -208,6 +221,24 @@ pub struct LogStart {
     pub file_no: u16,
     pub t_us: u64,
     pub rate_hz: u8,
+    /// Revision 1: the session this file belongs to (`start_log_session`); 0 = none (a plain
+    /// `start_log`, or a file written before revision 1, whose LOG_START is 12 bytes long).
+    pub session_id: u32,
+}
+
+/// Bytes of LOG_START without `session_id` (version 1, version 2 revision 0).
+pub const LOG_START_BASE_LEN: usize = 12;
+
+/// The answer to a `time_beacon`: the host's clock as the beacon carried it and the module's
+/// clock when it handled the beacon. Also written to the SD log while logging, so a file maps
+/// onto the host's time base without the link (docs/protocol.md, "Time sync").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeSync {
+    pub reply: Reply,
+    /// The beacon's `host_t_us`, as sent.
+    pub host_t_us: u64,
+    /// Device time when the beacon was handled, µs since boot (the time base of SAMPLE `t_us`).
+    pub t_us: u64,
 }
 
 /// Calibration format version of [`Calibration::format`].
@@ -373,6 +404,19 @@ pub enum Command {
         quat_wxyz: [f32; 4],
     },
     SimSetErrorModel(SimErrorModel),
+    /// The host's clock, µs on any time base the host keeps (the app: `performance.timeOrigin
+    /// + performance.now()`).
+    TimeBeacon {
+        host_t_us: u64,
+    },
+    /// `start_log`, with this session id in the new file's LOG_START.
+    StartLogSession {
+        session_id: u32,
+    },
+    /// Test-only: the module's clock runs `ppm` parts per million fast (|ppm| ≤ 1000).
+    SimSetClockPpm {
+        ppm: f32,
+    },
 }
 
 impl Command {
@@ -392,6 +436,9 @@ impl Command {
             Command::SimSetMotion { .. } => SIM_SET_MOTION,
             Command::SimSetPose { .. } => SIM_SET_POSE,
             Command::SimSetErrorModel(_) => SIM_SET_ERROR_MODEL,
+            Command::TimeBeacon { .. } => TIME_BEACON,
+            Command::StartLogSession { .. } => START_LOG_SESSION,
+            Command::SimSetClockPpm { .. } => SIM_SET_CLOCK_PPM,
         }
     }
     /// Length of the arguments after the opcode, or `None` for an unknown opcode.
@@ -403,6 +450,8 @@ impl Command {
             SIM_SET_MOTION => 5,
             SIM_SET_POSE => 16,
             SIM_SET_ERROR_MODEL => 108,
+            TIME_BEACON => 8,
+            START_LOG_SESSION | SIM_SET_CLOCK_PPM => 4,
             _ => return None,
         })
     }
@@ -445,6 +494,7 @@ pub enum Message {
         block: Calibration,
     },
     CalAck(CalAck),
+    TimeSync(TimeSync),
 }
 
 /// Why a frame's payload could not be turned into a message (each maps to a NACK reason).
@@ -481,7 +531,7 @@ pub fn has_reply(version: u8, msg_type: u8) -> bool {
     use msg_type::*;
     match msg_type {
         ACK | NACK => true,
-        STATUS | DEVICE_INFO | CALIBRATION | CAL_ACK => version >= 2,
+        STATUS | DEVICE_INFO | CALIBRATION | CAL_ACK | TIME_SYNC => version >= 2,
         _ => false,
     }
 }
@@ -496,8 +546,9 @@ pub fn payload_len(version: u8, msg_type: u8) -> Option<usize> {
     Some(match msg_type {
         SAMPLE => 47,
         STATUS => reply + 26,
-        DEVICE_INFO => reply + 35 + v2, // + protocol_revision
-        LOG_START => 12,
+        DEVICE_INFO => reply + 35 + v2,  // + protocol_revision
+        LOG_START => LOG_START_BASE_LEN, // + session_id (revision 1), read when present
+        TIME_SYNC if version >= 2 => REPLY_LEN + 16,
         ACK => REPLY_LEN,
         NACK => REPLY_LEN + 1,
         CAL_GET => 0,
@@ -552,6 +603,7 @@ impl Message {
             Message::CalSet(_) => CAL_SET,
             Message::Calibration { .. } => CALIBRATION,
             Message::CalAck(_) => CAL_ACK,
+            Message::TimeSync(_) => TIME_SYNC,
         }
     }
 
@@ -564,6 +616,7 @@ impl Message {
             Message::Nack(n) => n.reply,
             Message::Calibration { reply, .. } => *reply,
             Message::CalAck(a) => a.reply,
+            Message::TimeSync(t) => t.reply,
             _ => Reply::NONE,
         }
     }
@@ -616,6 +669,9 @@ impl Message {
             }
             Message::LogStart(l) => {
                 w.u8(l.log_format).u16(l.file_no).u64(l.t_us).u8(l.rate_hz);
+                if version >= 2 {
+                    w.u32(l.session_id);
+                }
             }
             Message::Command(c) => {
                 w.u8(c.opcode());
@@ -639,6 +695,15 @@ impl Message {
                             .f32s(&e.mag_matrix)
                             .f32s(&e.mag_offset);
                     }
+                    Command::TimeBeacon { host_t_us } => {
+                        w.u64(*host_t_us);
+                    }
+                    Command::StartLogSession { session_id } => {
+                        w.u32(*session_id);
+                    }
+                    Command::SimSetClockPpm { ppm } => {
+                        w.f32(*ppm);
+                    }
                     _ => {}
                 }
             }
@@ -653,6 +718,9 @@ impl Message {
             }
             Message::CalAck(a) => {
                 w.u32(a.seq).u32(a.crc);
+            }
+            Message::TimeSync(t) => {
+                w.u64(t.host_t_us).u64(t.t_us);
             }
         }
     }
@@ -717,7 +785,9 @@ impl Message {
                 protocol_revision: if version >= 2 { r.u8() } else { 0 },
             }),
             LOG_START => {
-                Message::LogStart(LogStart { log_format: r.u8(), file_no: r.u16(), t_us: r.u64(), rate_hz: r.u8() })
+                let (log_format, file_no, t_us, rate_hz) = (r.u8(), r.u16(), r.u64(), r.u8());
+                let session_id = if r.remaining() >= 4 { r.u32() } else { 0 };
+                Message::LogStart(LogStart { log_format, file_no, t_us, rate_hz, session_id })
             }
             COMMAND => {
                 if payload.is_empty() {
@@ -749,6 +819,9 @@ impl Message {
                         mag_matrix: r.f32s(),
                         mag_offset: r.f32s(),
                     }),
+                    TIME_BEACON => Command::TimeBeacon { host_t_us: r.u64() },
+                    START_LOG_SESSION => Command::StartLogSession { session_id: r.u32() },
+                    SIM_SET_CLOCK_PPM => Command::SimSetClockPpm { ppm: r.f32() },
                     _ => return Err(PayloadError::UnknownCommand),
                 })
             }
@@ -758,6 +831,7 @@ impl Message {
             CAL_SET => Message::CalSet(read_calibration(&mut r)),
             CALIBRATION => Message::Calibration { reply, block: read_calibration(&mut r) },
             CAL_ACK => Message::CalAck(CalAck { reply, seq: r.u32(), crc: r.u32() }),
+            TIME_SYNC => Message::TimeSync(TimeSync { reply, host_t_us: r.u64(), t_us: r.u64() }),
             _ => return Err(PayloadError::UnknownType),
         };
         debug_assert!(!r.overrun(), "layout table and reader disagree for type {msg_type:#04x}");
@@ -779,8 +853,12 @@ mod tests {
             for m in crate::testkit::protocol_examples::all_messages() {
                 let mut w = Writer::default();
                 m.write_payload(version, &mut w);
+                if m.msg_type() == msg_type::TIME_SYNC && version == 1 {
+                    continue; // a revision-1 addition to version 2: not a version-1 message
+                }
+                let revision_1_field = if version >= 2 && m.msg_type() == msg_type::LOG_START { 4 } else { 0 };
                 if let Some(n) = payload_len(version, m.msg_type()) {
-                    assert_eq!(w.buf.len(), n, "{m:?}");
+                    assert_eq!(w.buf.len(), n + revision_1_field, "{m:?}");
                 }
                 let back = Message::read_payload(version, m.msg_type(), &w.buf).unwrap();
                 if version == 2 {
@@ -804,6 +882,17 @@ mod tests {
             Message::read_payload(2, msg_type::COMMAND, &[opcode::SET_RATE, 50, 0]),
             Err(PayloadError::BadLength)
         );
+    }
+
+    #[test]
+    fn a_log_start_without_session_id_reads_as_session_0() {
+        let start = LogStart { log_format: 1, file_no: 3, t_us: 5, rate_hz: 100, session_id: 0xDEAD_BEEF };
+        let mut w = Writer::default();
+        Message::LogStart(start).write_payload(2, &mut w);
+        assert_eq!(w.buf.len(), LOG_START_BASE_LEN + 4);
+        assert_eq!(Message::read_payload(2, msg_type::LOG_START, &w.buf), Ok(Message::LogStart(start)));
+        let old = Message::read_payload(2, msg_type::LOG_START, &w.buf[..LOG_START_BASE_LEN]);
+        assert_eq!(old, Ok(Message::LogStart(LogStart { session_id: 0, ..start })));
     }
 
     #[test]

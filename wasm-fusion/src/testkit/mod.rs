@@ -27,4 +27,5 @@ pub mod limb_simulation;
 pub mod parameter_search;
 pub mod protocol_examples;
 pub mod seeded_rng;
+pub mod sync_event_simulation;
 pub mod walking_simulation;

@@ -79,7 +79,13 @@ pub fn all_messages() -> Vec<Message> {
         Message::Sample(sample()),
         Message::Status(Status { reply: Reply::to(5, COMMAND, opcode::GET_STATUS), ..status() }),
         Message::DeviceInfo(DeviceInfo { reply: Reply::to(4, COMMAND, opcode::GET_INFO), ..device_info() }),
-        Message::LogStart(LogStart { log_format: 1, file_no: 12, t_us: 1_000_000, rate_hz: 100 }),
+        Message::LogStart(LogStart {
+            log_format: 1,
+            file_no: 12,
+            t_us: 1_000_000,
+            rate_hz: 100,
+            session_id: 0x5EC0_0001,
+        }),
         Message::Command(Command::StartStream),
         Message::Command(Command::StopStream),
         Message::Command(Command::SetRate { rate_hz: 50 }),
@@ -108,5 +114,13 @@ pub fn all_messages() -> Vec<Message> {
         Message::CalSet(calibration()),
         Message::Calibration { reply: Reply::to(19, CAL_GET, 0), block: calibration() },
         Message::CalAck(CalAck { reply: Reply::to(20, CAL_SET, 0), seq: 7, crc: calibration().crc }),
+        Message::Command(Command::TimeBeacon { host_t_us: 1_765_962_000_123_456 }),
+        Message::Command(Command::StartLogSession { session_id: 0x5EC0_0001 }),
+        Message::Command(Command::SimSetClockPpm { ppm: 40.0 }),
+        Message::TimeSync(TimeSync {
+            reply: Reply::to(21, COMMAND, opcode::TIME_BEACON),
+            host_t_us: 1_765_962_000_123_456,
+            t_us: 61_234_567,
+        }),
     ]
 }

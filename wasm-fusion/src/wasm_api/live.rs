@@ -15,8 +15,9 @@ use crate::log::sd_log::RESTART_GAP_US;
 use crate::orientation::{change_earth_frame, EarthFrame, EulerZyx};
 use crate::protocol::encoder::encode_version;
 use crate::protocol::frame::PROTOCOL_VERSION;
-use crate::protocol::messages::{Calibration, DeviceInfo, Sample};
+use crate::protocol::messages::{Calibration, Command, DeviceInfo, Sample};
 use crate::protocol::{Decoded, Decoder, Message};
+use crate::sync::clock_fit::{ClockFitSettings, ClockFitter};
 
 /// Floats per sample row of [`LiveSession::take_samples`].
 pub const LIVE_ROW: usize = 36;
@@ -49,6 +50,9 @@ pub struct LiveSession {
     /// Protocol version of the device's frames (its answers, its bad-version NACK): requests are
     /// framed in it. Before anything was heard, this crate's version.
     device_version: u8,
+    /// The module's clock on the host's, from its TIME_SYNC answers (one module per link: the
+    /// first node's); started again when the module restarts.
+    clock: ClockFitter,
 }
 
 #[wasm_bindgen]
@@ -69,6 +73,7 @@ impl LiveSession {
             rows: Vec::new(),
             seq: 0,
             device_version: PROTOCOL_VERSION,
+            clock: ClockFitter::new(ClockFitSettings::default()),
         })
     }
 
@@ -105,6 +110,7 @@ impl LiveSession {
                             self.calibration = Some(*block);
                             self.update_models();
                         }
+                        Message::TimeSync(t) => self.clock.push(t.host_t_us, t.t_us),
                         _ => {}
                     }
                     others.push(&message_object(&d));
@@ -142,6 +148,7 @@ impl LiveSession {
     /// Restart the orientation of every node (e.g. after a gap), keeping device info.
     pub fn reset(&mut self) {
         self.nodes.clear();
+        self.clock.reset();
     }
 
     /// Frame a request without arguments for the link, numbering the frames of this session and
@@ -159,6 +166,23 @@ impl LiveSession {
     pub fn cal_set(&mut self, cal_seq: u32, flags: u16, coefficients: &[f32]) -> Result<Vec<u8>, JsError> {
         let block = super::protocol::calibration_block(cal_seq, flags, coefficients)?;
         Ok(self.frame(&Message::CalSet(block)))
+    }
+
+    /// Frame a `time_beacon` carrying the host's clock, µs (the app: `(performance.timeOrigin +
+    /// performance.now()) * 1000`); the TIME_SYNC answers feed `clock`.
+    #[wasm_bindgen(js_name = timeBeacon)]
+    pub fn time_beacon(&mut self, host_t_us: f64) -> Vec<u8> {
+        self.frame(&Message::Command(Command::TimeBeacon { host_t_us: host_t_us.max(0.0) as u64 }))
+    }
+
+    /// The module's time axis (the rows' t) on the host's clock, fitted to its beacons (offset and
+    /// drift, `crate::sync::clock_fit`): `[t_ref_s, host_ref_ms, drift_ppm, beacons]`, so that
+    /// `host_ms = host_ref_ms + (t − t_ref_s) · 1000 · (1 − drift_ppm · 1e-6)`; empty before the
+    /// first TIME_SYNC or the first sample.
+    pub fn clock(&self) -> Vec<f64> {
+        let (Some(fit), Some(node)) = (self.clock.fit(), self.nodes.first()) else { return Vec::new() };
+        let t_ref_s = node.t0_s + (fit.map.device_ref_us as f64 - node.t0_us as f64) * 1e-6;
+        vec![t_ref_s, fit.map.host_ref_us * 1e-3, fit.map.drift_ppm, fit.beacons as f64]
     }
 
     /// Sequence number of the last frame `command` or `calSet` made: the device's answer
@@ -204,12 +228,16 @@ impl LiveSession {
                 self.nodes.len() - 1
             }
         };
+        let restarted = s.t_us < self.nodes[i].last_t_us;
+        if restarted {
+            self.clock.reset(); // its clock began again: the pairs before are of another epoch
+        }
         let node = &mut self.nodes[i];
         let v = |a: [i16; 3]| a.map(f64::from);
         let acc = models.acc.apply(v(s.acc)).map(|g| g * STANDARD_GRAVITY_M_S2);
         let gyr = models.gyr.apply(v(s.gyr));
         let mag = models.mag.apply(v(s.mag));
-        if s.t_us < node.last_t_us {
+        if restarted {
             // The module restarted: its clock began again at 0. Continue the axis after the
             // same marked gap as a log file's reader leaves (its real length is unknown).
             node.t0_us = s.t_us;

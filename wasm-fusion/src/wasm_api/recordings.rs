@@ -145,9 +145,37 @@ impl RecordingJs {
         self.inner.set_file_name(name);
     }
 
-    /// Add the modules of another file of the same session (aligned at the files' starts).
+    /// Add the modules of another file of the same session (then `alignSession`).
     pub fn absorb(&mut self, other: RecordingJs) {
         self.inner.absorb(other.inner);
+    }
+
+    /// Put every module on the session's time base, once all files are in (time-sync beacons,
+    /// else sync events, else the starts; `crate::sync::session_alignment`).
+    #[wasm_bindgen(js_name = alignSession)]
+    pub fn align_session(&mut self) {
+        self.inner.align_session();
+        self.tracks.clear();
+    }
+
+    /// How module i was aligned: "beacons", "sync_events", "start_event", "start_only",
+    /// "reference" (the others were aligned to it by sync events), or "" before `alignSession`.
+    #[wasm_bindgen(js_name = alignmentMethod)]
+    pub fn alignment_method(&self, i: usize) -> Result<String, JsError> {
+        Ok(self.module(i)?.alignment.map_or("", |a| a.method.name()).to_string())
+    }
+
+    /// `[offset_s, drift_ppm, beacons]` of module i's alignment (its t_s = 0 on the session's
+    /// time base; how fast its clock ran, positive: fast), or empty before `alignSession`.
+    #[wasm_bindgen(js_name = alignment)]
+    pub fn alignment(&self, i: usize) -> Result<Vec<f64>, JsError> {
+        Ok(self.module(i)?.alignment.map_or(Vec::new(), |a| vec![a.offset_s, a.drift_ppm(), a.beacons as f64]))
+    }
+
+    /// The session id in module i's log header (`start_log_session`), or -1.
+    #[wasm_bindgen(js_name = sessionId)]
+    pub fn session_id(&self, i: usize) -> Result<f64, JsError> {
+        Ok(self.module(i)?.session_id.map_or(-1.0, f64::from))
     }
 
     /// The file module i came from.
@@ -162,7 +190,8 @@ impl RecordingJs {
         Ok(self.module(i)?.node_id.map_or(-1, i32::from))
     }
 
-    /// Time since the first sample of the file, s.
+    /// Time since the first sample of the file, s; after `alignSession`, on the session's time
+    /// base (0 at the session's earliest sample).
     #[wasm_bindgen(js_name = tS)]
     pub fn t_s(&self, i: usize) -> Result<Vec<f64>, JsError> {
         Ok(self.module(i)?.samples.t_s.clone())

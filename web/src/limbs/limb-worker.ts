@@ -23,6 +23,7 @@ async function analyseFiles(files: File[], options: LimbOptions): Promise<LimbRe
     else rec = one;
   }
   if (!rec) throw new Error('no files');
+  rec.alignSession(); // the limb's modules on one time base (beacons, sync events, or the starts)
   try {
     return analyseSession(limbs, rec, options);
   } finally {

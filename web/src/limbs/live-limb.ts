@@ -132,7 +132,7 @@ export class LiveLimb {
     this.active = active;
     if (active) {
       this.originS = nowS();
-      this.unsubscribe = this.feed.subscribe((key, row, receivedMs) => this.onRow(key, row, receivedMs));
+      this.unsubscribe = this.feed.subscribe((key, row, receivedMs, clock) => this.onRow(key, row, receivedMs, clock));
       this.renderModules();
       this.loop();
     } else {
@@ -188,12 +188,12 @@ export class LiveLimb {
     return this.chosenKeys;
   }
 
-  private onRow(key: string, row: Float32Array, receivedMs: number): void {
+  private onRow(key: string, row: Float32Array, receivedMs: number, clock: readonly number[]): void {
     const ms = Number.isFinite(receivedMs) ? receivedMs : performance.now();
     // (One module may be chosen twice while the user is still choosing.)
     this.chosen().forEach((chosen, k) => {
       if (chosen !== key) return;
-      this.tracks[k].push(row, ms / 1000);
+      this.tracks[k].push(row, ms / 1000, clock);
       this.oldestRowMs = Math.min(this.oldestRowMs, ms);
     });
   }

@@ -1,7 +1,8 @@
 // The recent samples of one live module on the page's clock, for the live limb view: each module
 // has its own time axis (its clock, from its first sample), so three modules on three links are
-// put on one axis — the time their samples reach the page, less the link's delay — before their
-// windows can be compared or handed to the limb analysis.
+// put on one axis before their windows can be compared or handed to the limb analysis: the
+// module's clock fitted to its time beacons (offset and drift, docs/protocol.md "Time sync"), or
+// for a module without them the time its samples reach the page, less the least link delay seen.
 import { LiveRow } from '../live/live-messages';
 
 /** How much of the stream is kept (the longest window the view asks for, with margin). */
@@ -52,13 +53,20 @@ export class ModuleTrack {
     return this.q.subarray(4 * i, 4 * i + 4);
   }
 
-  /** Add a live row (LiveRow layout) that reached the page at `receivedS` (page clock, s). */
-  push(row: ArrayLike<number>, receivedS: number): void {
+  /** Add a live row (LiveRow layout) that reached the page at `receivedS` (page clock, s);
+   * `clock`: the module's clock fitted to its beacons ([tRefS, hostRefMs, driftPpm, beacons]), or
+   * empty. */
+  push(row: ArrayLike<number>, receivedS: number, clock: readonly number[] = []): void {
     const moduleS = row[LiveRow.tS];
     const delay = receivedS - moduleS;
+    if (clock.length >= 3) {
+      // Host (Unix) ms of the sample, then the page's clock: follows the drift continuously.
+      const hostMs = clock[1] + (moduleS - clock[0]) * 1000 * (1 - clock[2] * 1e-6);
+      this.offsetS = (hostMs - performance.timeOrigin) / 1000 - moduleS;
+    }
     // A module that restarted, or a link that was away, starts a new epoch of its clock (the
     // live session continues its axis after a marked gap, which is not the time it was away).
-    if (!Number.isFinite(this.offsetS) || moduleS < this.lastModuleS || delay - this.offsetS > 0.5) this.offsetS = delay;
+    else if (!Number.isFinite(this.offsetS) || moduleS < this.lastModuleS || delay - this.offsetS > 0.5) this.offsetS = delay;
     else this.offsetS = Math.min(this.offsetS, delay);
     this.lastModuleS = moduleS;
     const tS = moduleS + this.offsetS;

@@ -11,8 +11,10 @@ export interface LiveModuleInfo {
   colour: string;
 }
 
-/** `receivedMs`: when the row's bytes reached the page (performance.now()). */
-export type LiveRowListener = (moduleKey: string, row: Float32Array, receivedMs: number) => void;
+/** `receivedMs`: when the row's bytes reached the page (performance.now()); `clock`: the
+ * module's clock fitted to its time beacons ([tRefS, hostRefMs, driftPpm, beacons],
+ * `LiveSession.clock`), empty when it has none. */
+export type LiveRowListener = (moduleKey: string, row: Float32Array, receivedMs: number, clock: readonly number[]) => void;
 
 export interface LiveFeed {
   liveModules(): LiveModuleInfo[];

@@ -5,7 +5,11 @@
 /** A request to a module: a command without arguments by name ("get_info", "start_stream",
  * "save_calibration", "cal_get", …), or new calibration coefficients (CAL_SET; the 33 values in
  * the wire order of docs/protocol.md). */
-export type ModuleRequest = { kind: 'command'; name: string } | { kind: 'cal_set'; calSeq: number; flags: number; coefficients: number[] };
+export type ModuleRequest =
+  | { kind: 'command'; name: string }
+  | { kind: 'cal_set'; calSeq: number; flags: number; coefficients: number[] }
+  /** A time beacon carrying the host's clock now (Unix µs), framed when the worker gets it. */
+  | { kind: 'time_beacon' };
 
 /** Messages other than samples the worker passes on per link and second, after a first burst of
  * MESSAGE_BURST; the rest are dropped and counted (`messagesDropped`): each is handled on the UI
@@ -27,7 +31,18 @@ export type LiveRequest =
 
 export type LiveReply =
   /** Sample rows (layout: LiveSession.rowLength, see `LiveRow`), in arrival order. */
-  | { type: 'samples'; link: number; rows: Float32Array; rowLength: number; linkErrors: number; calibrated: boolean; receivedMs: number }
+  | {
+      type: 'samples';
+      link: number;
+      rows: Float32Array;
+      rowLength: number;
+      linkErrors: number;
+      calibrated: boolean;
+      receivedMs: number;
+      /** The module's clock fitted to its time beacons (`LiveSession.clock`): [tRefS, hostRefMs,
+       * driftPpm, beacons], or empty before the first TIME_SYNC. */
+      clock: number[];
+    }
   /** Decoded messages other than samples (fields as in docs/protocol.md, `type` lower case);
    * `messagesDropped`: how many this link's session dropped so far, for coming faster than
    * MESSAGES_PER_S. */

@@ -75,7 +75,11 @@ export class LiveSessions {
           const r = req.request;
           try {
             const bytes =
-              r.kind === 'cal_set' ? session.calSet(r.calSeq, r.flags, Float32Array.from(r.coefficients)) : session.command(r.name);
+              r.kind === 'cal_set'
+                ? session.calSet(r.calSeq, r.flags, Float32Array.from(r.coefficients))
+                : r.kind === 'time_beacon'
+                  ? session.timeBeacon((performance.timeOrigin + performance.now()) * 1000) // Unix µs, as late as possible
+                  : session.command(r.name);
             this.post({ type: 'frame', link: req.link, id: req.id, bytes, seq: session.lastSeq }, [bytes.buffer as ArrayBuffer]);
           } catch (err) {
             this.post({ type: 'error', link: req.link, id: req.id, message: errorText(err) });
@@ -108,6 +112,7 @@ export class LiveSessions {
           linkErrors: session.linkErrors,
           calibrated: session.calibrated,
           receivedMs,
+          clock: Array.from(session.clock()),
         },
         [rows.buffer as ArrayBuffer],
       );

@@ -292,7 +292,7 @@ export class LiveView implements Tab, LiveFeed {
       if (m.window.length && tS < m.window.t[m.window.length - 1]) m.window.length = 0;
       m.latest.set(row);
       m.arrivals.push(now);
-      for (const listener of this.rowListeners) listener(m.key, row, receivedMs);
+      for (const listener of this.rowListeners) listener(m.key, row, receivedMs, link.clock);
       const g = (k: number) => row[LiveRow.gyr + k] * RAD_TO_DEG;
       const mag = (k: number) => row[LiveRow.mag + k];
       m.window.push(tS, [

@@ -47,12 +47,15 @@ export interface LinkTiming {
   handshakeIntervalMs: number;
   /** Wait before reopen attempt `n` (1, 2, …) of a lost link. */
   retryDelayMs(attempt: number): number;
+  /** Between two time beacons while streaming. */
+  beaconIntervalMs: number;
 }
 
 export const DEFAULT_TIMING: LinkTiming = {
   handshakeTries: 20, // a module may still be booting (≈ 2 s in QEMU)
   handshakeIntervalMs: 500,
   retryDelayMs: (attempt) => Math.min(5000, 500 * attempt),
+  beaconIntervalMs: 1000,
 };
 
 /** One link and what is known about the module(s) on it. */
@@ -65,6 +68,9 @@ export class ModuleLink {
   /** Messages other than samples dropped for coming too fast (a broken or hostile device). */
   messagesDropped = 0;
   calibrated = false;
+  /** The module's clock on the host's (`LiveSession.clock`: [tRefS, hostRefMs, driftPpm,
+   * beacons]), empty until its time beacons are answered. */
+  clock: number[] = [];
   /** Why the link was lost (while `lost`). */
   lostReason = '';
   /** Times the link came back after being lost. */
@@ -232,6 +238,21 @@ export class ModuleLinks {
     if (link.generation !== generation) return;
     link.state = 'streaming';
     this.events.changed(link);
+    void this.sendBeacons(link, generation);
+  }
+
+  /** A time beacon a second while the link streams, to modules that know them (protocol revision
+   * 1): the live clock and the module's SD log get the pairs (docs/protocol.md, "Time sync"). */
+  private async sendBeacons(link: ModuleLink, generation: number): Promise<void> {
+    if (Number(link.info?.protocol_revision ?? 0) < 1) return;
+    while (link.generation === generation && link.state === 'streaming') {
+      try {
+        await this.request(link, { kind: 'time_beacon' });
+      } catch {
+        return; // the link ended: a new open starts again
+      }
+      await sleep(this.timing.beaconIntervalMs);
+    }
   }
 
   private onClosed(link: ModuleLink, generation: number, reason: string): void {
@@ -300,6 +321,7 @@ export class ModuleLinks {
     } else if (msg.type === 'samples') {
       link.linkErrors = msg.linkErrors;
       link.calibrated = msg.calibrated;
+      link.clock = msg.clock;
       for (let off = 0; off < msg.rows.length; off += msg.rowLength) {
         const node = msg.rows[off];
         if (!link.nodeIds.includes(node)) link.nodeIds.push(node);

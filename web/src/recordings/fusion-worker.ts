@@ -32,6 +32,7 @@ async function open(name: string, files: () => Promise<{ name: string; file: Blo
     if (rec) rec.absorb(next);
     else rec = next;
   }
+  rec!.alignSession(); // every module on the session's time base, once all files are in
   const opened = RecordingSession.open(fusion, name, rec!, (i, n) => job.progress(`fusing module ${i + 1} of ${n}`, 0.5 + (0.5 * i) / n));
   session = opened.session;
   const elapsedMs = performance.now() - start;

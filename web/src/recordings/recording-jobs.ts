@@ -44,6 +44,7 @@ export class RecordingSession {
         missingSamples: rec.missingSamples(i),
         restarts: rec.restarts(i),
         rateHz: rec.rateHz(i),
+        ...alignmentOf(rec, i),
       });
     }
     const recording: OpenedRecording = {
@@ -129,4 +130,16 @@ export class RecordingSession {
   free(): void {
     this.rec.free();
   }
+}
+
+/** What module i's time base rests on (after `alignSession`). */
+function alignmentOf(rec: RecordingJs, i: number) {
+  const [offsetS, driftPpm, beacons] = rec.alignment(i);
+  return {
+    alignment: rec.alignmentMethod(i),
+    alignmentOffsetS: offsetS ?? 0,
+    alignmentDriftPpm: driftPpm ?? 0,
+    beacons: beacons ?? 0,
+    sessionId: rec.sessionId(i),
+  };
 }

@@ -20,7 +20,7 @@ export interface ModuleData {
   fileName: string;
   /** Node id (logs) or -1 (CSV). */
   nodeId: number;
-  /** Time since the first sample of the file, s. */
+  /** Time on the session's time base (0 at the session's earliest sample), s. */
   tS: Float64Array;
   /** Magnetometer unit: "uT", "local_field", or "" (no magnetometer). */
   magUnit: string;
@@ -32,6 +32,16 @@ export interface ModuleData {
   /** Times the module's clock started again during the file (a marked gap each). */
   restarts: number;
   rateHz: number;
+  /** How the module was put on the session's time base (wasm `alignmentMethod`: "beacons",
+   * "sync_events", "start_event", "start_only", "reference"; "" for CSV). */
+  alignment: string;
+  /** Its first sample on the session's time base, s, and its clock's drift against it, ppm. */
+  alignmentOffsetS: number;
+  alignmentDriftPpm: number;
+  /** Time-sync beacons the alignment used. */
+  beacons: number;
+  /** The session id in its log header, or -1. */
+  sessionId: number;
 }
 
 /** What a file says about itself, and what could not be read. */

@@ -29,6 +29,11 @@ export function summaryTemplate(rec: OpenedRecording, moduleIndex: number) {
     ]);
   if (m.missingSamples > 0)
     rows.push(['missing', `${m.missingSamples.toLocaleString('en')} frames missing (gaps in the module's frame counter)`]);
+  // Per module of the session: how it was put on the session's time base.
+  for (const x of rec.modules) {
+    if (x.alignment)
+      rows.push([rec.modules.length > 1 ? `time base, ${x.fileName || 'file'} node ${x.nodeId}` : 'time base', alignmentText(x)]);
+  }
   const battery = s.batteryTimeMv;
   if (battery.length >= 2) {
     rows.push(['battery', `${(battery[1] / 1000).toFixed(2)} V → ${(battery[battery.length - 1] / 1000).toFixed(2)} V`]);
@@ -53,7 +58,29 @@ export function summaryTemplate(rec: OpenedRecording, moduleIndex: number) {
       'en',
     )} bytes could not be read (${what})${ranges.length ? `: ${ranges.join(', ')}${more}` : ''}. Everything else was kept.</div>`;
   }
+  const unsynced =
+    rec.modules.length > 1 && rec.modules.some((x) => x.alignment === 'start_only')
+      ? html`<div class="warning" data-role="no-sync">No time beacons and no sync event (taps of the modules held together, or a
+          jump, at the start and the end) in ${rec.modules
+            .filter((x) => x.alignment === 'start_only')
+            .map((x) => x.fileName || `node ${x.nodeId}`)
+            .join(', ')}: those modules are aligned at their first samples only, and their clocks' drift (up to ≈ 0.1 s per 30 min) is
+          not corrected.</div>`
+      : nothing;
   return html`<h2>Recording</h2>${rows.map(
     ([k, v]) => html`<div class="readout-row"><span class="label">${k}</span><span>${v}</span></div>`,
-  )}${stopped}${damage}`;
+  )}${unsynced}${stopped}${damage}`;
+}
+
+/** One module's alignment, per module of the session: offset, drift and what it rests on. */
+export function alignmentText(m: OpenedRecording['modules'][number]): string {
+  const how: Record<string, string> = {
+    beacons: `time-sync beacons (${m.beacons})`,
+    sync_events: 'sync events at the start and the end',
+    start_event: 'a sync event at the start (no drift correction)',
+    start_only: 'its first sample only (no sync)',
+    reference: 'its own clock (the reference of the sync events)',
+  };
+  const session = m.sessionId >= 0 ? `, session ${m.sessionId.toString(16).padStart(8, '0')}` : '';
+  return `starts at ${m.alignmentOffsetS.toFixed(3)} s, drift ${m.alignmentDriftPpm >= 0 ? '+' : ''}${m.alignmentDriftPpm.toFixed(1)} ppm, from ${how[m.alignment] ?? m.alignment}${session}`;
 }
