@@ -9,6 +9,11 @@ import { describe, expect, it } from 'vitest';
 
 const SRC = fileURLToPath(new URL('../../web/src/', import.meta.url));
 const FOLDERS = ['recordings', 'live', 'calibration', 'limbs', 'shared'];
+/** The one exception to WASM only in workers: the live limb aligns once and turns three
+ * orientations into a pose every frame on the page (0.1 ms), without a worker round trip per frame
+ * (docs/app.md, the live limb's latency), with limb-jobs.ts's helpers (joint names, module tracks,
+ * a new limb session). Its gait analysis stays on the limbs worker. */
+const PAGE_WASM = ['limbs/live-limb.ts', 'limbs/live-limb-jobs.ts', 'limbs/limb-jobs.ts'];
 /** What a tab may import from another: the Live tab's handles on its modules and its row layout. */
 const CONTRACTS = ['live/live-messages.ts', 'live/module-channel.ts', 'live/live-feed.ts'];
 
@@ -97,6 +102,6 @@ describe('web/src layout', () => {
 
   it('keeps worker logic out of the UI thread (it talks to the workers through their message contracts)', () => {
     const ui = closure(['main.ts']);
-    expect([...ui].filter((f) => usesWasm(f) || workers.includes(f))).toEqual([]);
+    expect([...ui].filter((f) => (usesWasm(f) && !PAGE_WASM.includes(f)) || workers.includes(f))).toEqual([]);
   });
 });

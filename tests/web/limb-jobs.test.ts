@@ -115,8 +115,11 @@ describe('limb jobs', () => {
       for (let j = 0; j < 9; j++) worst = Math.max(worst, Math.abs(x.anglesDeg[9 * i + j] - y.anglesDeg[9 * i + j]));
     }
     expect(worst).toBeLessThan(1);
-    // Nothing but free movement after 12.5 s: the missing flexion is named.
-    expect(late.limbError).toMatch(/no flexion of the hip alone/);
+    // Nothing but free movement after 12.5 s: the missing flexion is named, and the limb is drawn
+    // from the still pose alone.
+    expect(late.flexionError).toMatch(/no flexion of the hip alone/);
+    expect(late.limbError).toBeUndefined();
+    expect(late.limb).toBeDefined();
   });
 
   it('takes the relative heading from the joints: the same leg without magnetometers, the facing direction unknown', () => {
