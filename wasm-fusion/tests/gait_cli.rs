@@ -137,7 +137,7 @@ fn gait_cli_explains_bad_input() {
         (
             "nan.csv",
             format!("{header}{}0.9,NaN,0,9.81,0,0,0\n1.0,0,0,9.81,0,,0\n", rows(90, 100.0)),
-            "2 of 92 data rows have NaN or empty values (data rows 91, 92",
+            "2 of 92 data rows have NaN or empty time, accelerometer or gyroscope values (data rows 91, 92",
         ),
         ("short.csv", format!("{header}{}", rows(100, 100.0)), "too short"),
         ("slow.csv", format!("{header}{}", rows(400, 20.0)), "below 50 Hz"),

@@ -1,7 +1,7 @@
 //! One module's file, read for an analysis that takes a single module's samples (the gait and
 //! limb CLIs, the Python package): a module log holding one module, any file an importer reads
 //! (`log::import`), or CSV in the BROAD layout; and the checks every analysis needs (3 values
-//! per sample, all finite, time increasing, enough samples), with messages that name the file.
+//! per sample, finite (the magnetometer may say "no reading" with NaN), time increasing, enough samples), with messages that name the file.
 
 use super::{broad_csv, recording, sd_log};
 
@@ -38,24 +38,22 @@ pub fn read_module_file(name: &str, bytes: &[u8]) -> Result<ModuleSamples, Strin
     Ok(m)
 }
 
-/// Data rows (from 1 after the header) whose values are not all finite.
+/// Data rows (from 1 after the header) whose time, accelerometer or gyroscope values are not all
+/// finite. The magnetometer is not checked: NaN there means "no reading" (a module whose
+/// magnetometer lags or skips samples), which every filter takes as such (`filters::sample_guard`).
 fn rows_with_missing_values(m: &ModuleSamples) -> Vec<usize> {
     (0..m.t_s.len())
         .filter(|&i| {
-            let mag = if m.mag_ut.is_empty() { &[][..] } else { &m.mag_ut[3 * i..3 * i + 3] };
             !(m.t_s[i].is_finite()
-                && m.acc_m_s2[3 * i..3 * i + 3]
-                    .iter()
-                    .chain(&m.gyr_rad_s[3 * i..3 * i + 3])
-                    .chain(mag)
-                    .all(|v| v.is_finite()))
+                && m.acc_m_s2[3 * i..3 * i + 3].iter().chain(&m.gyr_rad_s[3 * i..3 * i + 3]).all(|v| v.is_finite()))
         })
         .map(|i| i + 1)
         .collect()
 }
 
-/// What a module's samples must be for the analysis: 3 values per sample of each sensor, all
-/// finite, time increasing, at least 100 samples; the message names the module (and the row).
+/// What a module's samples must be for the analysis: 3 values per sample of each sensor, time,
+/// accelerometer and gyroscope finite (the magnetometer may have NaN: no reading), time
+/// increasing, at least 100 samples; the message names the module (and the row).
 pub fn check_module_samples(name: &str, m: &ModuleSamples) -> Result<(), String> {
     let n = m.t_s.len();
     if m.acc_m_s2.len() != 3 * n || m.gyr_rad_s.len() != 3 * n || !(m.mag_ut.is_empty() || m.mag_ut.len() == 3 * n) {
@@ -71,7 +69,7 @@ pub fn check_module_samples(name: &str, m: &ModuleSamples) -> Result<(), String>
         let shown: Vec<String> = bad.iter().take(10).map(usize::to_string).collect();
         let more = if bad.len() > 10 { format!(" and {} more", bad.len() - 10) } else { String::new() };
         return Err(format!(
-            "{name}: {} of {} data rows have NaN or empty values (data rows {}{more}, counted from 1 after the header)",
+            "{name}: {} of {} data rows have NaN or empty time, accelerometer or gyroscope values (data rows {}{more}, counted from 1 after the header)",
             bad.len(),
             n,
             shown.join(", ")
@@ -89,4 +87,28 @@ pub fn check_module_samples(name: &str, m: &ModuleSamples) -> Result<(), String>
         return Err(format!("{name}: only {n} samples"));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn still_module(n: usize) -> ModuleSamples {
+        ModuleSamples {
+            t_s: (0..n).map(|i| i as f64 * 0.01).collect(),
+            acc_m_s2: [0.0, 0.0, 9.81].repeat(n),
+            gyr_rad_s: vec![0.0; 3 * n],
+            mag_ut: [20.0, 0.0, -40.0].repeat(n),
+        }
+    }
+
+    #[test]
+    fn a_magnetometer_without_a_reading_is_accepted_a_missing_gyroscope_value_is_not() {
+        let mut m = still_module(200);
+        m.mag_ut[3 * 50..3 * 53].fill(f32::NAN);
+        check_module_samples("shank.csv", &m).expect("NaN magnetometer = no reading");
+        m.gyr_rad_s[3 * 120 + 1] = f32::NAN;
+        let e = check_module_samples("shank.csv", &m).unwrap_err();
+        assert!(e.contains("shank.csv: 1 of 200 data rows") && e.contains("data rows 121,"), "{e}");
+    }
 }
