@@ -7,19 +7,11 @@ import { html, render } from 'lit-html';
 import { sessionIdText } from '../shared/session-groups';
 import { setHook } from '../shared/test-hooks';
 import { ask, type ModuleChannel, ModuleRefused } from './module-channel';
+import { sdStateInWords } from './sd-card-state';
 
 /** The module answers at once (the file is opened before the ACK); the link adds its latency
  * (RN-41: up to ≈ 0.1 s, more while the card is slow to open a file). */
 export const LOG_ANSWER_TIMEOUT_MS = 3000;
-
-/** STATUS `sd_state` as the decoder names it (docs/protocol.md, STATUS), in the user's words. */
-const SD_STATES: Record<string, string> = {
-  absent: 'no SD card',
-  idle: 'card idle',
-  logging: 'logging',
-  error: 'card error',
-  full: 'card full',
-};
 
 export type ModuleLogState = 'starting' | 'logging' | 'failed' | 'stopping' | 'stopped';
 
@@ -53,7 +45,7 @@ export function newSessionId(random: () => number = () => crypto.getRandomValues
 export function logFailure(err: unknown, sdState: string | undefined): string {
   if (err instanceof ModuleRefused) {
     if (err.reason === 'sd_error')
-      return `the SD card refused (${sdState !== undefined ? (SD_STATES[sdState] ?? `sd_state ${sdState}`) : 'no card, a card error or low supply'})`;
+      return `the SD card refused (${sdState !== undefined ? sdStateInWords(sdState) : 'no card, a card error or low supply'})`;
     if (err.reason === 'unknown_command') return 'its firmware has no sessions (protocol revision 1): update it';
     return `the module refused (${err.reason})`;
   }

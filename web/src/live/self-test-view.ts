@@ -5,12 +5,12 @@
 import { html, render } from 'lit-html';
 import { setHook } from '../shared/test-hooks';
 import { ask, type ModuleChannel } from './module-channel';
+import { sdStateInWords } from './sd-card-state';
 
 /** The module blocks ≈ 0.3 s for the sensor's own self-test; the link adds its latency. */
 const SELF_TEST_TIMEOUT_MS = 5000;
 const RESULT_TEXT = ['not checked', 'pass', 'FAIL'] as const;
 const RESULT_MARK = ['–', '✓', '✗'] as const;
-const SD_STATES = ['absent', 'idle', 'logging', 'error', 'full'];
 const RN41_STATUS: Record<number, string> = {
   0: 'settings were right',
   1: 'name and baud rate stored',
@@ -33,7 +33,7 @@ const ITEMS: [name: string, label: string, value: (v: number) => string][] = [
   ['gyr_st_y_mdps', 'Gyroscope self-test y', (v) => `${(v / 1000).toFixed(1)} °/s`],
   ['gyr_st_z_mdps', 'Gyroscope self-test z', (v) => `${(v / 1000).toFixed(1)} °/s`],
   ['mag_field_mgauss', 'Magnetometer: field measured', (v) => (v < 0 ? 'no conversions' : `${(v / 10).toFixed(1)} µT`)],
-  ['sd_state', 'SD card', (v) => SD_STATES[v] ?? String(v)],
+  ['sd_state', 'SD card', sdStateInWords],
   ['sd_free_mib', 'SD card free space (≥ 32 MiB)', (v) => `${v} MiB`],
   ['sd_write_read_bytes', 'SD card write–read of SELFTEST.BIN', (v) => `${v} bytes`],
   ['rn41_config', 'Bluetooth (RN-41) set-up at power-on', (v) => RN41_STATUS[v] ?? String(v)],
