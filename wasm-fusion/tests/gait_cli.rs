@@ -216,6 +216,24 @@ fn gait_cli_uses_the_true_time_steps_of_dropped_packets() {
 }
 
 #[test]
+fn gait_cli_takes_repeated_time_stamps() {
+    // A wireless module that sent packets twice (IPOL 2023's Xsens files have such rows): the
+    // repeats are left out, counted in the report, and the walk is analysed as without them.
+    let sim = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 63));
+    let csv = sim.to_csv();
+    let mut lines: Vec<String> = csv.lines().map(str::to_owned).collect();
+    for row in [1500, 900, 300] {
+        let t = lines[row].split_once(',').unwrap().0.to_owned();
+        lines.insert(row + 1, format!("{t},0.3,0.1,9.7,0.01,0.02,0.03"));
+    }
+    let (code, stdout, stderr) = run(&[&temp_file("repeats.csv", &(lines.join("\n") + "\n"))]);
+    assert_eq!(code, 0, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["time_gaps"]["repeated_time_stamps"], 3.0, "{}", json["time_gaps"]);
+    assert_eq!(json["strides"].as_array().unwrap().len(), sim.strides.len());
+}
+
+#[test]
 fn gait_cli_never_silently_empty() {
     // One step, then standing: a swing is found, a stride (two heel strikes) not: the report
     // has "strides": [] and a reason, stderr says it, and the exit code is 1.

@@ -28,7 +28,7 @@ use wasm_fusion::calibration::magnetometer::{MagModel, TargetRadius};
 use wasm_fusion::filters::registry::{run_batch, FILTER_NAMES};
 use wasm_fusion::filters::SampleSeries;
 use wasm_fusion::json::Json;
-use wasm_fusion::log::module_file::{read_module_file, ModuleSamples};
+use wasm_fusion::log::module_file::{read_module_file, ModuleSamples, TimeStamps};
 use wasm_fusion::log::physical_units::MagUnit;
 use wasm_fusion::log::recording::{self, ModuleRecording, Recording as CrateRecording, RecordingFormat};
 use wasm_fusion::orientation::EarthFrame;
@@ -515,7 +515,7 @@ fn limb_module(py: Python<'_>, k: usize, seg: &Bound<'_, PyAny>) -> PyResult<(St
     if let Ok(path) = seg.extract::<PathBuf>() {
         let name = path.display().to_string();
         let bytes = read_file_bytes(&path)?;
-        let m = py.detach(|| read_module_file(&name, &bytes)).map_err(value_error)?;
+        let m = py.detach(|| read_module_file(&name, &bytes, TimeStamps::Increasing)).map_err(value_error)?;
         return Ok((name, m));
     }
     let name = format!("segment {}", k + 1);

@@ -22,7 +22,7 @@ use wasm_fusion::body::gait_analysis::{analyse_gait, GaitAnalysis};
 use wasm_fusion::body::gait_events::GaitEventSettings;
 use wasm_fusion::filters::SampleSeries;
 use wasm_fusion::json::Json;
-use wasm_fusion::log::module_file::read_module_file;
+use wasm_fusion::log::module_file::{read_module_file, TimeStamps};
 
 const USAGE: &str = "usage:
   gait [--toe-walking] [--placement P | --shank] FILE                        one module
@@ -44,7 +44,9 @@ fn fail(code: i32, msg: &str) -> ! {
 fn analyse_file(path: &Path, settings: &GaitEventSettings) -> Result<GaitAnalysis, String> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| format!("{name}: {e}"))?;
-    let m = read_module_file(&name, &bytes)?;
+    // Repeated time stamps (a wireless module sent a packet twice) are left out by the gait's time
+    // base and counted in its report.
+    let m = read_module_file(&name, &bytes, TimeStamps::RepeatsAllowed)?;
     let series = SampleSeries { t_s: &m.t_s, acc_m_s2: &m.acc_m_s2, gyr_rad_s: &m.gyr_rad_s, mag_ut: &[] };
     analyse_gait(&series, settings).map_err(|e| format!("{name}: {e}"))
 }

@@ -22,7 +22,7 @@ use wasm_fusion::body::limb_report::{analyse_limb, FlexionWindows, LimbOptions};
 use wasm_fusion::body::opensim_export::segments_sto;
 use wasm_fusion::body::segment_chain::{Limb, Side};
 use wasm_fusion::json::Json;
-use wasm_fusion::log::module_file::read_module_file;
+use wasm_fusion::log::module_file::{read_module_file, TimeStamps};
 
 const USAGE: &str = "usage:
   limb --limb upper|lower --side left|right --reference-pose FROM-TO [--flexions auto|A-B,C-D,E-F]
@@ -113,7 +113,9 @@ fn parse_args(args: &[String]) -> Result<Options, String> {
 }
 
 fn analyse(o: &Options) -> Result<Json, String> {
-    let read = |f: &String| std::fs::read(f).map_err(|e| format!("{f}: {e}")).and_then(|b| read_module_file(f, &b));
+    let read = |f: &String| {
+        std::fs::read(f).map_err(|e| format!("{f}: {e}")).and_then(|b| read_module_file(f, &b, TimeStamps::Increasing))
+    };
     let files = o.files.iter().map(read).collect::<Result<Vec<_>, _>>()?;
     let names = [0, 1, 2].map(|k| o.files[k].as_str());
     let report = analyse_limb(&o.analysis, names, [&files[0], &files[1], &files[2]])?;

@@ -13,7 +13,7 @@ use super::track_resample::resample_track;
 use crate::filters::registry::run_batch;
 use crate::filters::{flags, SampleSeries};
 use crate::json::Json;
-use crate::log::module_file::{check_module_samples, ModuleSamples};
+use crate::log::module_file::{check_module_samples, ModuleSamples, TimeStamps};
 use crate::orientation::{EarthFrame, Orientation};
 
 /// Where each joint flexed alone (it settles the flexion direction; without, the range of
@@ -85,7 +85,7 @@ fn fuse(name: &str, m: &ModuleSamples, at_s: &[f64]) -> Result<Fused, String> {
 /// checked first ([`check_module_samples`]).
 pub fn analyse_limb(o: &LimbOptions, names: [&str; 3], files: [&ModuleSamples; 3]) -> Result<LimbReport, String> {
     for k in 0..3 {
-        check_module_samples(names[k], files[k])?;
+        check_module_samples(names[k], files[k], TimeStamps::Increasing)?;
     }
     // Common times: module 1's samples where all three recorded.
     let from = files.iter().map(|m| m.t_s[0]).fold(f64::MIN, f64::max);

@@ -16,9 +16,20 @@ pub struct ModuleSamples {
     pub mag_ut: Vec<f32>,
 }
 
+/// What an analysis takes of a module's time stamps: each later than the one before, or also
+/// equal to it (a wireless module's repeated packet).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimeStamps {
+    /// Strictly increasing: the limb analysis interpolates between samples.
+    Increasing,
+    /// Repeats allowed: the gait analysis's time base leaves them out and reports how many
+    /// (`body::gait_time_base`).
+    RepeatsAllowed,
+}
+
 /// A module's file as the CLIs read it: a module log holding one module (its time from its
 /// first sample), or CSV in the BROAD layout (its `t_s` as written: one clock for the three).
-pub fn read_module_file(name: &str, bytes: &[u8]) -> Result<ModuleSamples, String> {
+pub fn read_module_file(name: &str, bytes: &[u8], time: TimeStamps) -> Result<ModuleSamples, String> {
     // BROAD-layout CSV keeps its t_s (one clock for the three files); logs and other tools'
     // files (log::import) count from their first sample.
     let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]);
@@ -34,7 +45,7 @@ pub fn read_module_file(name: &str, bytes: &[u8]) -> Result<ModuleSamples, Strin
         let csv = broad_csv::parse(text).map_err(|e| format!("{name}: {e}"))?;
         ModuleSamples { t_s: csv.t_s, acc_m_s2: csv.acc_m_s2, gyr_rad_s: csv.gyr_rad_s, mag_ut: csv.mag_ut }
     };
-    check_module_samples(name, &m)?;
+    check_module_samples(name, &m, time)?;
     Ok(m)
 }
 
@@ -53,8 +64,8 @@ fn rows_with_missing_values(m: &ModuleSamples) -> Vec<usize> {
 
 /// What a module's samples must be for the analysis: 3 values per sample of each sensor, time,
 /// accelerometer and gyroscope finite (the magnetometer may have NaN: no reading), time
-/// increasing, at least 100 samples; the message names the module (and the row).
-pub fn check_module_samples(name: &str, m: &ModuleSamples) -> Result<(), String> {
+/// increasing as `time` says, at least 100 samples; the message names the module (and the row).
+pub fn check_module_samples(name: &str, m: &ModuleSamples, time: TimeStamps) -> Result<(), String> {
     let n = m.t_s.len();
     if m.acc_m_s2.len() != 3 * n || m.gyr_rad_s.len() != 3 * n || !(m.mag_ut.is_empty() || m.mag_ut.len() == 3 * n) {
         return Err(format!(
@@ -75,7 +86,11 @@ pub fn check_module_samples(name: &str, m: &ModuleSamples) -> Result<(), String>
             shown.join(", ")
         ));
     }
-    if let Some(i) = (1..n).find(|&i| m.t_s[i] <= m.t_s[i - 1]) {
+    let out_of_order = |i: usize| match time {
+        TimeStamps::Increasing => m.t_s[i] <= m.t_s[i - 1],
+        TimeStamps::RepeatsAllowed => m.t_s[i] < m.t_s[i - 1],
+    };
+    if let Some(i) = (1..n).find(|&i| out_of_order(i)) {
         return Err(format!(
             "{name}: time does not increase at data row {} ({} s after {} s)",
             i + 1,
@@ -106,9 +121,21 @@ mod tests {
     fn a_magnetometer_without_a_reading_is_accepted_a_missing_gyroscope_value_is_not() {
         let mut m = still_module(200);
         m.mag_ut[3 * 50..3 * 53].fill(f32::NAN);
-        check_module_samples("shank.csv", &m).expect("NaN magnetometer = no reading");
+        check_module_samples("shank.csv", &m, TimeStamps::Increasing).expect("NaN magnetometer = no reading");
         m.gyr_rad_s[3 * 120 + 1] = f32::NAN;
-        let e = check_module_samples("shank.csv", &m).unwrap_err();
+        let e = check_module_samples("shank.csv", &m, TimeStamps::Increasing).unwrap_err();
         assert!(e.contains("shank.csv: 1 of 200 data rows") && e.contains("data rows 121,"), "{e}");
+    }
+
+    #[test]
+    fn a_repeated_time_stamp_is_refused_only_where_the_analysis_cannot_take_it() {
+        let mut m = still_module(200);
+        m.t_s[101] = m.t_s[100];
+        check_module_samples("foot.csv", &m, TimeStamps::RepeatsAllowed).expect("the gait's time base leaves it out");
+        let e = check_module_samples("foot.csv", &m, TimeStamps::Increasing).unwrap_err();
+        assert!(e.contains("time does not increase at data row 102"), "{e}");
+        m.t_s[101] = m.t_s[100] - 0.01;
+        let e = check_module_samples("foot.csv", &m, TimeStamps::RepeatsAllowed).unwrap_err();
+        assert!(e.contains("time does not increase at data row 102"), "{e}");
     }
 }
