@@ -30,8 +30,8 @@ static uint64_t tim2_wraps_us;
 static void tim2_start(void) {
     TIM2_PSC = QEMU_TIMER_HZ / 1000000u - 1u;
     TIM2_ARR = 0xFFFFFFFFu;
-    TIM2_EGR = 1u; /* UG: load the prescaler */
-    TIM2_CR1 = 1u; /* CEN */
+    TIM2_EGR = 1u;          /* UG: load the prescaler */
+    TIM2_CR1 = 1u;          /* CEN */
     tim2_origin = TIM2_CNT; /* time from the start, as on the chip */
     tim2_last_us = 0;
     tim2_wraps_us = 0;
