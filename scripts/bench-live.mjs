@@ -13,6 +13,7 @@
 // The streams are a real BROAD trial written by csv_to_log, paced at their own byte rate (so ≈ 95
 // samples/s per module) by local WebSocket servers.
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { loadavg } from 'node:os';
 import { join, resolve } from 'node:path';
 import { openApp, SCREENSHOT_DIR, startFirmwareBridge, startPacedStream } from '../tests/e2e/harness.mjs';
 import { alignLiveArm, poseArm, rock } from '../tests/e2e/live-arm.mjs';
@@ -159,8 +160,8 @@ async function measureLimb(qemu) {
       (ms) =>
         new Promise((done) => {
           const limb = window.margLimbs.liveLimb;
-          limb.latenciesMs.length = 0;
-          limb.poseMs.length = 0;
+          const parts = ['latenciesMs', 'poseMs', 'workerMs', 'frameWaitMs', 'drawMs', 'findMs'];
+          for (const p of parts) limb[p].length = 0;
           const poses0 = limb.posesDrawn;
           let frames = 0;
           const start = performance.now();
@@ -172,15 +173,19 @@ async function measureLimb(qemu) {
             const q = (p) => l[Math.min(l.length - 1, Math.floor(p * l.length))];
             // The modules' rates from the limb's own tracks (the Live tab's list is not drawn while hidden).
             const rates = limb.tracks.map((t) => `${(t.window(t.latestS - 2, Infinity).tS.length / 2).toFixed(0)} Hz`);
-            const rt = [...limb.poseMs].sort((a, b) => a - b);
+            const median = (list) => {
+              const x = [...list].sort((a, b) => a - b);
+              return x[Math.floor(x.length / 2)] ?? NaN;
+            };
             done({
+              parts: Object.fromEntries(parts.map((p) => [p, median(limb[p])])),
+              findMax: Math.max(...limb.findMs),
               fps: frames / s,
               posesPerS: (limb.posesDrawn - poses0) / s,
               median: q(0.5),
               p95: q(0.95),
               count: l.length,
               rates,
-              poseMs: rt[Math.floor(rt.length / 2)],
             });
           };
           requestAnimationFrame(tick);
@@ -192,7 +197,7 @@ async function measureLimb(qemu) {
       ? 'three QEMU modules on an arm, the forearm rocking'
       : 'the simulated arm session as three paced module logs, every joint moving';
     console.log(
-      `\nbench:live --limb${qemu ? '-qemu' : ''} — ${what} (${result.rates.join(', ')}), ${MEASURE_MS / 1000} s in headless Chromium (SwiftShader)\n`,
+      `\nbench:live --limb${qemu ? '-qemu' : ''} — ${what} (${result.rates.join(', ')}), ${MEASURE_MS / 1000} s in headless Chromium (SwiftShader), load average ${loadavg()[0].toFixed(1)} at ${new Date().toISOString().slice(11, 16)} UTC\n`,
     );
     console.log('| measure | value | target |');
     console.log('|---|---|---|');
@@ -200,7 +205,14 @@ async function measureLimb(qemu) {
     console.log(`| limb poses drawn | ${result.posesPerS.toFixed(1)} /s | |`);
     console.log(`| bytes reach the page → limb drawn, median | ${result.median.toFixed(1)} ms | ≤ 25 ms |`);
     console.log(`| same, 95th percentile | ${result.p95.toFixed(1)} ms | |`);
-    console.log(`| of which computing the pose on the page, median | ${result.poseMs.toFixed(2)} ms | |`);
+    const p = result.parts;
+    console.log(`| of which: live worker (bytes → frames → samples → orientation, and back), median | ${p.workerMs.toFixed(1)} ms | |`);
+    console.log(`| of which: waiting for the next animation frame, median | ${p.frameWaitMs.toFixed(1)} ms | |`);
+    console.log(`| of which: computing the pose on the page, median | ${p.poseMs.toFixed(2)} ms | |`);
+    console.log(`| of which: drawing the limb (3D, side view, readout, plot), median | ${p.drawMs.toFixed(1)} ms | |`);
+    console.log(
+      `| still/flexion detectors on the live buffer (every 0.4 s), median / max | ${p.findMs.toFixed(2)} / ${result.findMax.toFixed(1)} ms | |`,
+    );
     console.log(`| poses measured | ${result.count} | |`);
   } finally {
     await app?.close();

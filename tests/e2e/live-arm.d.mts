@@ -6,6 +6,10 @@ export const FACING_DEG: number;
 /** Sensor-to-NWU poses of the arm, forearm and hand modules in the reference pose. */
 export const ARM_POSES: number[][];
 export function simCommandAcked(url: string, opcode: number, args: Uint8Array): Promise<void>;
+/** Resolves with when the commands were sent (Date.now(), ms). */
+export function simCommandTogether(urls: string[], opcode: number, args: Uint8Array): Promise<number>;
+/** Rock these modules in phase for whole periods, then hold them still in their arm poses. */
+export function rockTogether(bridges: { url: string }[], indices: number[], peakRateDps: number, periods?: number): Promise<void>;
 export function rock(url: string, peakRateDps: number): Promise<void>;
 export function poseArm(bridges: { url: string }[]): Promise<undefined[]>;
 export function alignLiveArm(page: Page, bridges: { url: string }[]): Promise<void>;

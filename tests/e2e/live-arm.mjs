@@ -53,6 +53,45 @@ export async function simCommandAcked(url, opcode, args) {
   }
 }
 
+/** Several modules' simulator command at once, over sockets opened first, so that they start
+ * together (the rocking's phase starts when a module takes the command: three modules rocking in
+ * phase are one segment chain turning rigidly). Sent again to all when one did not ACK. Resolves
+ * with when the commands were sent (Date.now(), ms). */
+export async function simCommandTogether(urls, opcode, args) {
+  const sockets = await Promise.all(
+    urls.map(async (url) => {
+      const ws = new WebSocket(url);
+      await new Promise((resolve, reject) => ws.once('open', resolve).once('error', reject));
+      const decoder = new fusion.ProtocolDecoder();
+      const acked = new Set();
+      ws.on('message', (data) => {
+        for (const m of decoder.push(new Uint8Array(data))) if (m.type === 'ack') acked.add(Number(m.req_seq));
+      });
+      return { ws, acked };
+    }),
+  );
+  try {
+    for (let seq = 10; seq <= 40; seq++) {
+      const sentMs = Date.now();
+      for (const { ws } of sockets) ws.send(Buffer.from([0, ...fusion.encodeCommand(seq, opcode, args)]));
+      await new Promise((r) => setTimeout(r, 300));
+      if (sockets.every(({ acked }) => acked.has(seq))) return sentMs;
+    }
+    throw new Error(`the modules at ${urls.join(', ')} did not all acknowledge command 0x${opcode.toString(16)}`);
+  } finally {
+    for (const { ws } of sockets) ws.close();
+  }
+}
+
+/** Rock these modules together, in phase, at this peak rate (°/s), for whole periods of the
+ * rocking (so that they stop where they started), then hold them still in their arm poses. */
+export async function rockTogether(bridges, indices, peakRateDps, periods = 2) {
+  const urls = indices.map((k) => bridges[k].url);
+  const sentMs = await simCommandTogether(urls, SIM_OPCODE.setMotion, simMotionArgs('rockX', peakRateDps));
+  await new Promise((r) => setTimeout(r, Math.max(0, sentMs + (periods / ROCK_HZ) * 1000 - Date.now())));
+  await Promise.all(indices.map((k) => simCommandAcked(bridges[k].url, SIM_OPCODE.setPose, simPoseArgs(ARM_POSES[k]))));
+}
+
 /** Rock a module about its x axis (its segment's flexion) at this peak rate, °/s. */
 export const rock = (url, peakRateDps) => simCommandAcked(url, SIM_OPCODE.setMotion, simMotionArgs('rockX', peakRateDps));
 
@@ -61,7 +100,8 @@ export const poseArm = (bridges) =>
   Promise.all(bridges.map((b, k) => simCommandAcked(b.url, SIM_OPCODE.setPose, simPoseArgs(ARM_POSES[k]))));
 
 /** Connect the three modules in the Live tab (unless they are), choose them for arm, forearm
- * and hand in the Limbs tab's live source, and capture the reference pose. */
+ * and hand in the Limbs tab's live source, and look for the still pose again from now (the
+ * button; the still pose is then found by itself). */
 export async function alignLiveArm(page, bridges) {
   await page.click('#tab-live');
   if ((await page.locator('#live-nodes .module').count()) === 0) {

@@ -1,14 +1,16 @@
 // The live limb against the real firmware: three QEMU modules (simulated sensors) on an arm,
 // forearm and hand, connected in the Live tab, aligned in the Limbs tab from a reference pose held
-// still, then moved by the simulator: the forearm rocks about the elbow's flexion axis, so the
-// elbow flexes by a known amplitude while the other angles stay where they were.
+// still (the facing direction typed in), then moved by the simulator: the forearm rocks about the
+// elbow's flexion axis, so the elbow flexes by a known amplitude while the other angles stay where
+// they were; the gait of a live foot module; a module going away. The guided session (still pose
+// and flexions found by themselves, nothing typed) is live-limbs-guided.e2e.test.ts.
 import { mkdtempSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { runTool } from '../../scripts/run-tool.mjs';
 import { type App, imageDifference, openApp, SCREENSHOT_DIR, startFirmwareBridge, startPacedStream } from './harness.mjs';
-import { alignLiveArm, rockAmplitudeDeg as amplitudeDeg, FACING_DEG, poseArm, rock } from './live-arm.mjs';
+import { alignLiveArm, rockAmplitudeDeg as amplitudeDeg, poseArm, rock } from './live-arm.mjs';
 
 type Bridge = Awaited<ReturnType<typeof startFirmwareBridge>>;
 
@@ -55,7 +57,7 @@ describe('live limb from three QEMU modules', () => {
   it('aligns the arm from a still reference pose and follows the elbow as the forearm flexes', async () => {
     const { page } = app;
     await alignLiveArm(page, bridges);
-    expect(await page.textContent('#limb-status')).toContain('Aligned from the reference pose');
+    expect(await page.textContent('#limb-status')).toContain('Aligned from the still pose');
     await expect.poll(async () => Number(await page.getAttribute('body', 'data-limb-live-poses')), { timeout: 10_000 }).toBeGreaterThan(30);
     // In the reference pose every angle is zero.
     const still = await extremes(1000);
@@ -92,59 +94,6 @@ describe('live limb from three QEMU modules', () => {
     expect(await imageDifference(page, stillShot, movingShot)).toBeGreaterThan(0.2);
     expect(await page.locator('#limb-plot .uplot').count()).toBe(1);
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-limbs.png'), fullPage: true });
-    expect(app.consoleErrors).toEqual([]);
-  });
-
-  it('with a wrong facing direction the flexion shows as ab/adduction, until one flexion per joint refines the alignment', async () => {
-    const { page } = app;
-    await page.click('#tab-limbs');
-    // Told east instead of north: the elbow's flexion axis is taken for the anterior axis.
-    if ((await page.getAttribute('#limb-advanced', 'open')) === null) await page.click('#limb-advanced summary');
-    await page.fill('#limb-facing', '0');
-    await page.dispatchEvent('#limb-facing', 'change');
-    await expect
-      .poll(async () => await page.textContent('#limb-status'), { timeout: 10_000 })
-      .toContain('Aligned again with the new settings');
-    const wrong = await extremes(3000);
-    console.log(`live, facing told 0° (true ${FACING_DEG}°), static alignment: ${JSON.stringify(wrong)}`);
-    expect(wrong['elbow abduction']).toBeGreaterThan(15);
-
-    // Refine: the arm rocks too (shoulder flexion), then the forearm's relative flexion (it is
-    // rocking already, at another rate), then the hand rocks (wrist flexion).
-    await page.click('#limb-live-refine');
-    await page.waitForSelector('body[data-limb-live=refining]');
-    expect(await page.textContent('#limb-live-step')).toContain('Flex the shoulder alone');
-    await rock(bridges[0].url, 40);
-    await page.waitForTimeout(4000);
-    await page.click('#limb-live-next');
-    expect(await page.textContent('#limb-live-step')).toContain('Flex the elbow alone');
-    await page.waitForTimeout(4000);
-    await page.click('#limb-live-next');
-    expect(await page.textContent('#limb-live-step')).toContain('Flex the wrist alone');
-    await rock(bridges[2].url, 200);
-    await page.waitForTimeout(4000);
-    await page.click('#limb-live-next');
-    await page.waitForSelector('body[data-limb-live=aligned]', { timeout: 30_000 });
-    const status = (await page.textContent('#limb-status')) ?? '';
-    expect(status).toContain('one flexion per joint');
-    const quality = [...status.matchAll(/(\d+) %/g)].map((m) => Number(m[1]));
-    expect(quality).toHaveLength(3);
-    for (const q of quality) expect(q).toBeGreaterThanOrEqual(90);
-    const refined = await extremes(4000);
-    console.log(`live refined (facing told 0°, true ${FACING_DEG}°): ${JSON.stringify(refined)}`);
-    expect(refined['shoulder flexion']).toBeGreaterThan(amplitudeDeg(40) - 3);
-    expect(refined['elbow flexion']).toBeGreaterThan(5);
-    for (const name of [
-      'shoulder abduction',
-      'shoulder internal rotation',
-      'elbow abduction',
-      'elbow pronation',
-      'wrist ulnar deviation',
-      'wrist rotation',
-    ]) {
-      expect(refined[name], name).toBeLessThan(3);
-    }
-    await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-limbs-refined.png'), fullPage: true });
     expect(app.consoleErrors).toEqual([]);
   });
 

@@ -192,6 +192,38 @@ describe('live limb jobs', () => {
     expect(Array.from(live.pose(quats).anglesDeg)).toEqual(Array.from(before));
   });
 
+  it('finds the still pose and each joint’s flexion in a growing live buffer where the recorded session finds them', () => {
+    const rec = open(LEG);
+    const tracks = [0, 1, 2].map((i) => trackOf(rec, i)) as [TrackWindow, TrackWindow, TrackWindow];
+    const whole = analyseSession(limbs, rec, { ...OPTIONS, referenceAuto: true, flexionsS: 'auto' });
+    rec.free();
+    const [still, flexions] = [whole.referenceWindowS!, whole.flexionWindowsS!];
+    const slice = (w: TrackWindow, fromS: number, toS: number): TrackWindow => {
+      const a = w.tS.findIndex((t) => t >= fromS);
+      const b = w.tS.findIndex((t) => t >= toS);
+      return {
+        tS: w.tS.slice(a, b),
+        quatWxyz: w.quatWxyz.slice(4 * a, 4 * b),
+        gyrRadS: w.gyrRadS.slice(3 * a, 3 * b),
+        accMS2: w.accMS2.slice(3 * a, 3 * b),
+      };
+    };
+    const upTo = (fromS: number, toS: number) => tracks.map((t) => slice(t, fromS, toS)) as [TrackWindow, TrackWindow, TrackWindow];
+    const live = new LiveLimbJobs(limbs);
+    // The simulated leg is still 0–3 s: not found before 2 s of it have come, then as in the file.
+    expect(live.findStill('lower', upTo(0.5, 2.2))).toMatch(/no still pose found/);
+    const found = live.findStill('lower', upTo(0.5, 3.6));
+    expect(typeof found).not.toBe('string');
+    expect((found as number[])[0]).toBeCloseTo(still[0], 1);
+    // The buffer as it grows: the hip (3–6 s) alone first, then every joint, as the file's.
+    const early = live.findFlexions('lower', still[1], upTo(still[1], 7.5));
+    expect(early[0]![0]).toBeCloseTo(flexions[0][0], 1);
+    expect(early[0]![1]).toBeCloseTo(flexions[0][1], 1);
+    expect(early[2]).toBeUndefined();
+    const all = live.findFlexions('lower', still[1], upTo(still[1], 12.8));
+    for (let k = 0; k < 3; k++) for (let e = 0; e < 2; e++) expect(Math.abs(all[k]![e] - flexions[k][e]), `joint ${k}`).toBeLessThan(0.1);
+  });
+
   it('finds the strides of the live foot module as the recorded-session analysis does', () => {
     const rec = open(['walk.csv']);
     const whole = analyseSession(limbs, rec, OPTIONS).gait!;

@@ -61,6 +61,19 @@ pub fn find_flexion_windows(
     modules: [&[ModuleSample]; 3],
     search: &FlexionSearch,
 ) -> Result<[(f64, f64); 3], String> {
+    let [a, b, c] = find_each_flexion_window(limb, t_s, modules, search)?;
+    Ok([a?, b?, c?])
+}
+
+/// Each joint's window `[from, to)`, s, or why it was not found (the joint named), on its own:
+/// the live limb follows the joints as they are flexed one after the other. The outer error is
+/// for input that does not fit.
+pub fn find_each_flexion_window(
+    limb: Limb,
+    t_s: &[f64],
+    modules: [&[ModuleSample]; 3],
+    search: &FlexionSearch,
+) -> Result<[Result<(f64, f64), String>; 3], String> {
     let n = t_s.len();
     if modules.iter().any(|m| m.len() != n) {
         return Err("every module needs one sample per time".into());
@@ -78,8 +91,7 @@ pub fn find_flexion_windows(
         })
         .collect();
     let rms: Vec<Vec<f64>> = rates.iter().map(|r| moving_rms(t, r, search.smoothing_s)).collect();
-    let mut windows = [(0.0, 0.0); 3];
-    for k in 0..3 {
+    Ok(std::array::from_fn(|k| {
         let alone = |i: usize| {
             rms[k][i] >= search.min_rate_rad_s
                 && (0..3).filter(|&j| j != k).all(|j| rms[j][i] < search.max_other_share * rms[k][i])
@@ -113,9 +125,8 @@ pub fn find_flexion_windows(
                 search.from_s, search.min_duration_s, search.min_rate_rad_s
             ));
         };
-        windows[k] = (from, to);
-    }
-    Ok(windows)
+        Ok((from, to))
+    }))
 }
 
 #[cfg(test)]
@@ -188,5 +199,31 @@ mod tests {
         };
         let e = limb_accuracy(&two, "robust", auto).unwrap_err();
         assert!(e.contains("no flexion of the wrist alone"), "{e}");
+    }
+
+    #[test]
+    fn body_flexion_windows_each_joint_on_its_own() {
+        // Joint 0 turns alone 1–3 s (every module rotating together: the others' relative rates
+        // are zero), joint 2 alone 5–7 s (the distal module only); joint 1 never.
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 * 0.01).collect();
+        let still = (crate::orientation::Orientation::identity(), [0.0; 3]);
+        let turning = (crate::orientation::Orientation::identity(), [1.0, 0.0, 0.0]);
+        let m = |moving: &dyn Fn(f64) -> bool| -> Vec<ModuleSample> {
+            t.iter().map(|&x| if moving(x) { turning } else { still }).collect()
+        };
+        let (a, b, c) = (
+            m(&|x| (1.0..3.0).contains(&x)),
+            m(&|x| (1.0..3.0).contains(&x)),
+            m(&|x| (1.0..3.0).contains(&x) || (5.0..7.0).contains(&x)),
+        );
+        let found = find_each_flexion_window(Limb::Upper, &t, [&a, &b, &c], &FlexionSearch::from(0.0)).unwrap();
+        let (a0, b0) = found[0].clone().unwrap();
+        let (a2, b2) = found[2].clone().unwrap();
+        assert!((a0 - 1.0).abs() < 0.05 && (b0 - 3.0).abs() < 0.05, "{a0} {b0}");
+        assert!((a2 - 5.0).abs() < 0.05 && (b2 - 7.0).abs() < 0.05, "{a2} {b2}");
+        assert!(found[1].as_ref().unwrap_err().contains("elbow"), "{:?}", found[1]);
+        assert!(find_flexion_windows(Limb::Upper, &t, [&a, &b, &c], &FlexionSearch::from(0.0))
+            .unwrap_err()
+            .contains("elbow"));
     }
 }

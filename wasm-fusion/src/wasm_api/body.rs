@@ -10,7 +10,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::body::bilateral_gait::combine_feet;
 use crate::body::bvh_export::bvh_text;
-use crate::body::flexion_windows::{find_flexion_windows, FlexionSearch};
+use crate::body::flexion_windows::{find_each_flexion_window, find_flexion_windows, FlexionSearch};
 use crate::body::foot_placement::Placement;
 use crate::body::gait_analysis::{analyse_gait, GaitAnalysis};
 use crate::body::gait_events::{GaitEventSettings, Segment};
@@ -152,6 +152,25 @@ pub fn find_flexion_windows_js(limb_name: &str, from_s: f64, tracks: &ModuleTrac
         find_flexion_windows(limb(limb_name)?, times, [&m[0][..], &m[1][..], &m[2][..]], &FlexionSearch::from(from_s))
             .map_err(err)?;
     Ok(vec![a0, b0, a1, b1, a2, b2])
+}
+
+/// Each joint's lone flexion after `from_s`, on its own (the live limb follows the joints as they
+/// are flexed in turn): six values `[from0, to0, from1, to1, from2, to2]`, s, NaN for a joint
+/// whose flexion was not found (yet).
+#[wasm_bindgen(js_name = findEachFlexionWindow)]
+pub fn find_each_flexion_window_js(limb_name: &str, from_s: f64, tracks: &ModuleTracks) -> Result<Vec<f64>, JsError> {
+    let modules = tracks.three()?;
+    let t0 = &modules[0].t_s;
+    let times = &t0[t0.partition_point(|&t| t < from_s)..];
+    let m = [modules[0].samples_at(times)?, modules[1].samples_at(times)?, modules[2].samples_at(times)?];
+    let found = find_each_flexion_window(
+        limb(limb_name)?,
+        times,
+        [&m[0][..], &m[1][..], &m[2][..]],
+        &FlexionSearch::from(from_s),
+    )
+    .map_err(err)?;
+    Ok(found.iter().flat_map(|w| w.as_ref().map_or([f64::NAN; 2], |&(a, b)| [a, b])).collect())
 }
 
 /// The three modules' angular rates |ω|, rad/s, at module 0's times from `from_s` on.

@@ -107,3 +107,64 @@ export function renderSteps(steps: Step[], container: HTMLElement): void {
     container,
   );
 }
+
+/** The live session as the step bar shows it (`LiveLimb` reports it; times on the page clock,
+ * `originS` the live view's start, which the timeline counts from). */
+export interface LiveStepsState {
+  /** "arm: MARG-1A2B (link)" per segment. */
+  modules: string[];
+  modulesOk: boolean;
+  modulesNote: string;
+  state: 'idle' | 'capturing' | 'aligning' | 'aligned';
+  stillS?: [number, number];
+  /** What keeps the still pose from being found now (a module silent, moving). */
+  stillNote: string;
+  jointNames: string[];
+  flexionsS: ([number, number] | undefined)[];
+  flexionsTaken: boolean[];
+  /** Aligned with the flexions too. */
+  refined: boolean;
+  originS: number;
+}
+
+/** The steps of a live session: the still pose and the flexions are found as the modules stream. */
+export function liveLimbSteps(options: LimbOptions, s: LiveStepsState): Step[] {
+  const rel = ([a, b]: [number, number]): [number, number] => [a - s.originS, b - s.originS];
+  const steps: Step[] = [{ title: 'Limb', state: 'done', detail: `${options.side} ${options.limb === 'upper' ? 'arm' : 'leg'}` }];
+  steps.push({
+    title: 'Modules',
+    state: s.modulesOk ? 'done' : s.modulesNote ? 'error' : 'current',
+    detail: s.modulesOk ? s.modules.join(', ') : s.modulesNote || 'choose a live module for each segment',
+  });
+  const aligned = s.state === 'aligned' && s.stillS;
+  steps.push(
+    aligned
+      ? { title: 'Stand still', state: 'done', detail: `found at ${windowText(rel(s.stillS!))}` }
+      : s.state === 'capturing'
+        ? {
+            title: 'Stand still',
+            state: s.stillNote && !s.stillNote.startsWith('holding') ? 'error' : 'current',
+            detail: s.stillNote || 'looking…',
+          }
+        : { title: 'Stand still', state: s.state === 'aligning' ? 'current' : 'todo', detail: s.state === 'aligning' ? 'aligning…' : '' },
+  );
+  const found = s.jointNames.flatMap((j, k) => (s.flexionsTaken[k] && s.flexionsS[k] ? [`${j} ${windowText(rel(s.flexionsS[k]!))}`] : []));
+  const next = s.flexionsTaken.indexOf(false);
+  steps.push(
+    s.refined
+      ? { title: 'Flex each joint', state: 'done', detail: found.join(', ') }
+      : aligned
+        ? {
+            title: 'Flex each joint',
+            state: 'current',
+            detail: `${next >= 0 ? `flex the ${s.jointNames[next]} alone` : 'aligning…'}${found.length ? `; found: ${found.join(', ')}` : ''}`,
+          }
+        : { title: 'Flex each joint', state: 'todo', detail: '' },
+  );
+  steps.push({
+    title: 'Watch',
+    state: aligned ? (s.refined ? 'current' : 'warning') : 'todo',
+    detail: aligned ? (s.refined ? 'move the limb' : 'drawn from the still pose alone until the flexions are found') : '',
+  });
+  return steps;
+}

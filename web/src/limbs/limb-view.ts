@@ -24,7 +24,7 @@ import { type DemoId, demoFiles, LIMB_DEMOS } from './limb-demo';
 import { jointNames as limbJointNames } from './limb-jobs';
 import type { GaitData, LimbOptions, LimbProtocol, LimbResult, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
 import { LimbScene, TRAIL_S } from './limb-scene';
-import { limbSteps, renderSteps } from './limb-steps';
+import { limbSteps, liveLimbSteps, renderSteps } from './limb-steps';
 import { LiveLimb } from './live-limb';
 import { segmentsPanel } from './segments-panel';
 import { SessionTimeline, type WindowTarget } from './session-timeline';
@@ -174,6 +174,10 @@ export class LimbView implements Tab {
 
   /** A window dragged on the timeline: typed in (its "find" unticked) and analysed again. */
   private windowDragged(target: WindowTarget, [from, to]: [number, number]): void {
+    if (this.isLive()) {
+      this.liveLimb?.setWindow(target, [from, to]);
+      return;
+    }
     const el = this.el;
     if (target === 'still') {
       el.refAuto.checked = false;
@@ -234,7 +238,9 @@ export class LimbView implements Tab {
     this.setPlaying(false);
     this.clearViews();
     if (live) {
-      this.status('Live: choose the module on each segment, then capture the reference pose.');
+      this.status(
+        'Live: a module on each segment (the first three streaming are chosen); the still pose and each joint’s flexion are then found by themselves.',
+      );
       setHook('limbs', 'live');
     } else {
       setHook('limbs', undefined);
@@ -294,6 +300,14 @@ export class LimbView implements Tab {
         status: (text, error) => this.status(text, error),
         aligned: (a) => this.liveAligned(a),
         pose: (p, tS) => this.livePose(p, tS),
+        steps: (state) => {
+          if (this.isLive()) renderSteps(liveLimbSteps(this.options(), state), this.el.steps);
+        },
+        timeline: (t) => {
+          if (!this.isLive()) return;
+          this.ensureViews();
+          this.timeline?.showLive(t, this.segmentNames(), limbJointNames(this.el.limb.value as LimbOptions['limb']));
+        },
         gait: (g, error) => {
           // While the walk is just starting the analysis says why it has nothing yet.
           this.showGait(g);

@@ -1,7 +1,9 @@
-// What the Limbs worker does for a live limb: align three live modules from their recent tracks
-// (reference pose, optional flexions) and keep that alignment for the poses that follow, one per
-// drawn frame; the gait of the live foot module over its recent samples. Plain functions over
-// the loaded limbs package, so Node tests run the same code.
+// The live limb's analysis: find the still pose and each joint's flexion in the modules' recent
+// tracks (the recorded session's detectors, body/still_window.rs and body/flexion_windows.rs, run
+// again on the live buffer as it grows), align three live modules from them and keep that
+// alignment for the poses that follow, one per drawn frame; the gait of the live foot module over
+// its recent samples. Plain functions over the loaded limbs package, so Node tests run the same
+// code.
 import type * as Limbs from '../wasm-pkg-limbs/wasm_fusion.js';
 import { gaitOfTrack, jointNames, moduleTracks, newLimbSession } from './limb-jobs';
 import type { GaitData, LimbOptions, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
@@ -45,6 +47,36 @@ export class LiveLimbJobs {
         session.free();
         throw e;
       }
+    } finally {
+      modules.free();
+    }
+  }
+
+  /** The first stretch in which the three modules held still together (`findStillWindow`, the
+   * recorded session's detector), `[from, to]` s on the tracks' clock, or why there is none. */
+  findStill(limb: LimbOptions['limb'], tracks: [TrackWindow, TrackWindow, TrackWindow]): [number, number] | string {
+    const modules = moduleTracks(this.wasm, tracks);
+    try {
+      const w = this.wasm.findStillWindow(limb, tracks[0].tS[0], modules);
+      return [w[0], w[1]];
+    } catch (e) {
+      return (e as Error).message;
+    } finally {
+      modules.free();
+    }
+  }
+
+  /** Each joint's lone flexion after `fromS` (`findEachFlexionWindow`), `[from, to]` s, or
+   * undefined for a joint not flexed alone (yet). */
+  findFlexions(
+    limb: LimbOptions['limb'],
+    fromS: number,
+    tracks: [TrackWindow, TrackWindow, TrackWindow],
+  ): ([number, number] | undefined)[] {
+    const modules = moduleTracks(this.wasm, tracks);
+    try {
+      const w = this.wasm.findEachFlexionWindow(limb, fromS, modules);
+      return [0, 1, 2].map((k) => (Number.isFinite(w[2 * k]) ? [w[2 * k], w[2 * k + 1]] : undefined));
     } finally {
       modules.free();
     }

@@ -1,6 +1,8 @@
 // The live limb: three modules streaming in the Live tab, one per segment, aligned here from a
-// reference pose held still (and, if the user goes on, one flexion per joint), then drawn at
-// every frame from the modules' latest orientations. The alignment and the poses are computed here,
+// still pose and then from one flexion per joint, both found by themselves in the live buffer (the
+// recorded session's detectors, run again as the samples come: no button, no typed seconds), then
+// drawn at every frame from the modules' latest orientations. The windows found are shown on a
+// live timeline, where dragging sets them again. The alignment and the poses are computed here,
 // where the limb is drawn, by the limbs package loaded on the page when live mode is first shown
 // (a pose is three quaternions through the aligned chain, a few microseconds: a round trip to the
 // worker cost more than the pose, and put every frame a frame behind). This class keeps the
@@ -13,22 +15,41 @@ import { byId } from '../shared/dom';
 import { setHook } from '../shared/test-hooks';
 import type { WorkerClient } from '../shared/worker-client';
 import type { GaitData, LimbOptions, LimbProtocol, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
+import { type LiveStepsState, STILL_RAD_S } from './limb-steps';
 import { LiveLimbJobs } from './live-limb-jobs';
 import { joinWindows, ModuleTrack, type TrackWindow } from './module-track';
+import type { WindowTarget } from './session-timeline';
 
-/** How long the reference pose is held, s; the modules must be still over it. */
+/** How long the still pose is held, s (the detector's `min_duration_s`, body/still_window.rs). */
 export const REFERENCE_S = 2;
-/** RMS angular rate of every module over the reference pose below this, rad/s. */
-export const STILL_RAD_S = 0.15;
-/** Give up on the reference pose after this long without a still window, s. */
-const REFERENCE_TIMEOUT_S = 20;
+/** The still pose is looked for in the last STILL_SEARCH_S of the live buffer, every FIND_EVERY_MS. */
+const STILL_SEARCH_S = 6;
+/** The flexions are looked for in the last FLEXION_SEARCH_S after the still pose. */
+const FLEXION_SEARCH_S = 40;
+const FIND_EVERY_MS = 400;
+/** A joint's flexion is taken once it has lasted this long, s, or has ended (the joint stopped,
+ * or another joint moved) FLEXION_ENDED_S before the newest sample. */
+const FLEXION_ENOUGH_S = 3;
+const FLEXION_ENDED_S = 1.2;
+/** The live timeline covers the last TIMELINE_S, in bins of TIMELINE_BIN_S. */
+const TIMELINE_S = 40;
+const TIMELINE_BIN_S = 0.05;
 /** A chosen module silent for longer than this is reported, s. */
 const SILENT_S = 1;
 /** The gait table covers the foot's last GAIT_WINDOW_S, re-analysed every GAIT_EVERY_S. */
 const GAIT_WINDOW_S = 60;
 const GAIT_EVERY_S = 3;
 
-export type LiveLimbState = 'idle' | 'capturing' | 'aligning' | 'aligned' | 'refining';
+export type LiveLimbState = 'idle' | 'capturing' | 'aligning' | 'aligned';
+
+/** The live timeline: each chosen module's |ω| (rad/s, the largest of each bin) at `tS` (s since
+ * the live view started), and the windows found or set, on the same axis. */
+export interface LiveTimeline {
+  tS: Float64Array;
+  rateRadS: Float32Array[];
+  stillS?: [number, number];
+  flexionsS: ([number, number] | undefined)[];
+}
 
 export interface LiveLimbEvents {
   status(text: string, error?: boolean): void;
@@ -36,6 +57,9 @@ export interface LiveLimbEvents {
   /** A pose at page time `tS`. */
   pose(pose: LiveLimbPose, tS: number): void;
   gait(gait: GaitData | undefined, error?: string): void;
+  /** The guided steps' state changed. */
+  steps(state: LiveStepsState): void;
+  timeline(timeline: LiveTimeline): void;
 }
 
 const nowS = () => performance.now() / 1000;
@@ -58,6 +82,21 @@ export class LiveLimb {
   private joints: string[] = [];
   private unsubscribe?: () => void;
   private state: LiveLimbState = 'idle';
+  /** Look for the still pose by itself once three modules are chosen (off after an alignment
+   * failed: the button looks again). */
+  private autoCapture = true;
+  /** What is wrong with the still pose now (a module silent or moving), or how far it is. */
+  private stillNote = '';
+  /** Each joint's flexion window found (page clock), and whether it is taken (complete). */
+  private flexionWindows: ([number, number] | undefined)[] = [undefined, undefined, undefined];
+  private flexionTaken = [false, false, false];
+  /** The alignment in force used the flexions. */
+  private refined = false;
+  private lastFindMs = -Infinity;
+  /** Flexions are looked for after this (page clock, s): past windows an alignment refused. */
+  private flexionSearchFromS = -Infinity;
+  /** Time to run the detectors on the live buffer, ms (read by `npm run bench:live`). */
+  readonly findMs: number[] = [];
   private reference?: [number, number];
   /** The modules' samples over the reference pose, kept for a later refinement. */
   private referenceTracks?: Tracks;
@@ -68,12 +107,8 @@ export class LiveLimb {
   private alignedWith = '';
   /** The flexion windows of the alignment in force. */
   private alignedFlexions: [number, number][] = [];
-  /** The flexion windows being recorded (refinement, one per Next). */
-  private flexions: [number, number][] = [];
-  private flexionFromS = 0;
   private lastStatus = { text: '', error: false };
   private captureFromS = 0;
-  private captureStartedS = 0;
   private active = false;
   private gaitInFlight = false;
   private lastGaitS = -Infinity;
@@ -85,10 +120,20 @@ export class LiveLimb {
   /** When the oldest row of a chosen module not yet in a drawn pose reached the page, ms
    * (performance.now()). */
   private oldestRowMs = Infinity;
+  /** When that row came back from the live worker (decoded and fused), ms. */
+  private oldestRowBackMs = Infinity;
+  /** When this animation frame's callback began, ms. */
+  private frameStartMs = 0;
   /** Poses drawn, and for each one showing newer samples than the last: the time from those
-   * samples' bytes reaching the page to the drawn limb, ms (read by `npm run bench:live`). */
+   * samples' bytes reaching the page to the drawn limb, ms, and its parts: the live worker
+   * (bytes → frames → samples → orientation, and back), the wait for the next animation frame
+   * (with whatever else the page did before it), the pose and the drawing (read by
+   * `npm run bench:live`). */
   posesDrawn = 0;
   readonly latenciesMs: number[] = [];
+  readonly workerMs: number[] = [];
+  readonly frameWaitMs: number[] = [];
+  readonly drawMs: number[] = [];
   /** Time to compute each pose on the page, ms (read by `npm run bench:live`). */
   readonly poseMs: number[] = [];
   /** The limb's alignment and poses, on the page (loaded when live mode is first shown). */
@@ -108,14 +153,14 @@ export class LiveLimb {
 
   /** The panel: a module per segment, the buttons, the step. */
   private render(): void {
-    const busy = this.state === 'capturing' || this.state === 'aligning' || this.state === 'refining';
+    const busy = this.state === 'aligning';
     render(
       html`<div class="limb-live-modules">${this.segmentNames.map(
         (name, k) =>
           html`<label><span data-role="segment">${name} </span><select id=${`limb-live-module-${k}`} @change=${(e: Event) => this.choose(k, (e.target as HTMLSelectElement).value)} @focus=${() => this.renderModules()}>${this.moduleOptions.map(
             ([v, t]) => html`<option value=${v} ?selected=${v === this.chosenKeys[k]}>${t}</option>`,
           )}</select></label>`,
-      )}</div><div class="limb-live-buttons"><button id="limb-live-reference" type="button" ?disabled=${busy} @click=${() => this.startReference()}>Capture reference pose</button><button id="limb-live-refine" type="button" title="flex each joint alone in turn: the alignment then does not depend on the facing direction" ?disabled=${busy || this.state !== 'aligned'} @click=${() => this.startRefinement()}>Refine: flex each joint</button><button id="limb-live-next" type="button" ?hidden=${this.state !== 'refining'} @click=${() => this.nextFlexion()}>Next</button></div><div id="limb-live-step" role="status">${this.stepText}</div>`,
+      )}</div><div class="limb-live-buttons"><button id="limb-live-reference" type="button" title="the still pose and the flexions are found by themselves; this starts again from the still pose" ?disabled=${busy} @click=${() => this.startReference()}>Start again from the still pose</button></div><div id="limb-live-step" role="status">${this.stepText}</div>`,
       this.panel,
     );
     // The selections are the model's (an option list that changed keeps them).
@@ -126,8 +171,34 @@ export class LiveLimb {
   }
 
   private setStep(text: string): void {
+    if (text === this.stepText) return;
     this.stepText = text;
     this.render();
+    this.emitSteps();
+  }
+
+  /** The step bar's view of the live session. */
+  private emitSteps(): void {
+    if (!this.active) return;
+    const live = this.feed.liveModules().length;
+    const chosen = this.chosenKeys.filter(Boolean).length;
+    this.on.steps({
+      modules: this.segmentNames.map((s, k) => `${s}: ${this.moduleOptions.find(([v]) => v === this.chosenKeys[k])?.[1] ?? '—'}`),
+      modulesOk: chosen === 3 && new Set(this.chosenKeys).size === 3,
+      modulesNote: live < 3 ? `${live} module${live === 1 ? '' : 's'} streaming: connect three in the Live tab` : '',
+      state: this.state,
+      stillS: this.hasAlignment ? this.reference : undefined,
+      stillNote: this.stillNote,
+      jointNames: this.joints.length
+        ? this.joints
+        : this.options().limb === 'upper'
+          ? ['shoulder', 'elbow', 'wrist']
+          : ['hip', 'knee', 'ankle'],
+      flexionsS: this.flexionWindows,
+      flexionsTaken: this.flexionTaken,
+      refined: this.refined,
+      originS: this.originS,
+    });
   }
 
   private choose(k: number, key: string): void {
@@ -163,12 +234,14 @@ export class LiveLimb {
       if (!this.chosenKeys[k] && modules[k] && !this.chosenKeys.includes(modules[k].key)) this.chosenKeys[k] = modules[k].key;
     });
     this.render();
+    this.emitSteps();
     setHook('limbLiveModules', modules.length);
   }
 
   private modulesChanged(): void {
     for (const t of this.tracks) t.clear();
-    this.reset('modules changed: capture the reference pose again');
+    this.autoCapture = true;
+    this.reset('modules changed: looking for the still pose again');
   }
 
   /** The limb, side, height, lengths or facing direction changed: align again from the kept reference
@@ -188,10 +261,16 @@ export class LiveLimb {
   reset(reason: string): void {
     const had = this.state !== 'idle';
     this.hasAlignment = false;
-    this.flexions = [];
+    this.refined = false;
+    this.clearFlexions();
     this.stepText = '';
     this.setState('idle');
     if (had) this.status(reason);
+  }
+
+  private clearFlexions(): void {
+    this.flexionWindows = [undefined, undefined, undefined];
+    this.flexionTaken = [false, false, false];
   }
 
   private chosen(): string[] {
@@ -204,7 +283,10 @@ export class LiveLimb {
     this.chosen().forEach((chosen, k) => {
       if (chosen !== key) return;
       this.tracks[k].push(row, ms / 1000, clock);
-      this.oldestRowMs = Math.min(this.oldestRowMs, ms);
+      if (ms < this.oldestRowMs) {
+        this.oldestRowMs = ms;
+        this.oldestRowBackMs = performance.now();
+      }
     });
   }
 
@@ -212,88 +294,166 @@ export class LiveLimb {
     this.state = state;
     this.render();
     setHook('limbLive', state);
+    this.emitSteps();
   }
 
-  // ---- reference pose -----------------------------------------------------------------------
+  // ---- the still pose ------------------------------------------------------------------------
 
-  private startReference(): void {
+  /** Three different modules are chosen. */
+  private threeChosen(): boolean {
     const chosen = this.chosen();
-    if (chosen.some((c) => !c) || new Set(chosen).size !== 3) {
+    return chosen.every(Boolean) && new Set(chosen).size === 3;
+  }
+
+  /** Look for the still pose (again): from now on, in the live buffer. */
+  private startReference(): void {
+    if (!this.threeChosen()) {
       this.status('choose three different live modules, one per segment (connect them in the Live tab)', true);
       return;
     }
-    const o = this.options();
-    const pose = o.limb === 'upper' ? 'stand with the arm hanging, palm forward' : 'stand upright, foot flat';
-    this.captureStartedS = this.captureFromS = nowS();
-    this.flexions = [];
-    this.stepText = `Reference pose: ${pose}, facing ${o.facingDeg}° from east, and hold still for ${REFERENCE_S} s…`;
+    this.autoCapture = true;
+    this.captureFromS = nowS();
+    this.refined = false;
+    this.clearFlexions();
+    this.flexionSearchFromS = -Infinity;
+    this.stillNote = '';
+    this.stepText = `Stand still: ${this.stillPose()}, for ${REFERENCE_S} s…`;
     this.setState('capturing');
   }
 
-  /** While capturing: once every module has REFERENCE_S of samples since the window opened,
-   * align if they were all still, else open the window again. */
-  private checkReference(): void {
-    const from = this.captureFromS;
-    const to = from + REFERENCE_S;
-    if (this.tracks.some((t) => t.latestS < to)) {
-      if (nowS() - this.captureStartedS > REFERENCE_TIMEOUT_S) this.failReference();
-      return;
-    }
-    const moving = this.tracks.map((t) => t.rmsRateRadS(from, to)).findIndex((r) => !(r < STILL_RAD_S));
-    if (moving >= 0) {
-      this.setStep(`${this.segmentName(moving)} moved (or sent nothing): hold still…`);
-      this.captureFromS = nowS();
-      if (nowS() - this.captureStartedS > REFERENCE_TIMEOUT_S) this.failReference();
-      return;
-    }
-    this.reference = [from, to];
-    this.referenceTracks = this.tracks.map((t) => t.window(from, to)) as Tracks;
-    void this.align('Aligned from the reference pose. Move the limb.', [], this.referenceTracks);
+  private stillPose(): string {
+    const o = this.options();
+    return o.limb === 'upper' ? 'the arm hanging, palm forward' : 'upright, foot flat';
   }
 
-  private failReference(): void {
-    const silent = this.tracks.findIndex((t) => !t.length);
-    this.setState('idle');
-    this.status(
-      silent >= 0
-        ? `no samples from the ${this.segmentName(silent)} module: is it streaming?`
-        : `the modules did not stay still for ${REFERENCE_S} s: try again`,
-      true,
-    );
-    this.setStep('');
+  /** While capturing: the still-window detector on the last STILL_SEARCH_S of the three tracks;
+   * found → align; else say what is wrong (a module silent, a module moving, not long enough). */
+  private checkReference(jobs: LiveLimbJobs): void {
+    const now = nowS();
+    const silent = this.tracks.findIndex((t) => now - t.lastReceivedS > SILENT_S);
+    if (silent >= 0) {
+      const never = !this.tracks[silent].length;
+      this.stillProgress(
+        `no samples from the ${this.segmentName(silent)} module${never ? '' : ` for over ${SILENT_S} s`}: is it switched on and streaming?`,
+      );
+      return;
+    }
+    const latest = Math.min(...this.tracks.map((t) => t.latestS));
+    const from = Math.max(this.captureFromS, latest - STILL_SEARCH_S);
+    const windows = this.tracks.map((t) => t.window(from, Infinity)) as Tracks;
+    if (windows.some((w) => w.tS.length < 2)) return;
+    const t0 = performance.now();
+    const found = jobs.findStill(this.options().limb, windows);
+    this.findMs.push(performance.now() - t0);
+    if (typeof found === 'string') {
+      // The module moving most over the last second, or how long they have been still.
+      const rates = this.tracks.map((t) => t.rmsRateRadS(latest - 1, Infinity));
+      const k = rates.indexOf(Math.max(...rates));
+      this.stillProgress(
+        rates[k] >= STILL_RAD_S
+          ? `the ${this.segmentName(k)} module is moving (${rates[k].toFixed(2)} rad/s RMS over the last second, still is below ${STILL_RAD_S}): hold still`
+          : `holding still… (${REFERENCE_S} s are needed)`,
+      );
+      return;
+    }
+    this.stillNote = '';
+    this.reference = found;
+    this.referenceTracks = this.tracks.map((t) => t.window(found[0], found[1])) as Tracks;
+    void this.align('Aligned from the still pose. Now flex each joint alone in turn.', [], this.referenceTracks);
+  }
+
+  private stillProgress(note: string): void {
+    this.stillNote = note;
+    this.setStep(`Stand still: ${this.stillPose()}, for ${REFERENCE_S} s. ${note[0].toUpperCase()}${note.slice(1)}.`);
   }
 
   private segmentName(k: number): string {
     return this.segmentNames[k];
   }
 
-  // ---- refinement ---------------------------------------------------------------------------
+  // ---- the flexions -------------------------------------------------------------------------
 
-  private startRefinement(): void {
-    this.flexions = [];
-    this.flexionFromS = nowS();
-    this.setState('refining');
+  /** Once aligned from the still pose: each joint's lone flexion, by the recorded session's
+   * detector on the buffer since the still pose; a joint's window is taken once it is long
+   * enough or over; when all three are, the limb is aligned again with them. */
+  private checkFlexions(jobs: LiveLimbJobs): void {
+    if (this.refined || !this.reference || this.flexionTaken.every(Boolean)) return;
+    const latest = Math.min(...this.tracks.map((t) => t.latestS));
+    const from = Math.max(this.reference[1], this.flexionSearchFromS, latest - FLEXION_SEARCH_S);
+    const windows = this.tracks.map((t) => t.window(from, Infinity)) as Tracks;
+    if (windows.some((w) => w.tS.length < 2)) return;
+    const t0 = performance.now();
+    let found: ([number, number] | undefined)[];
+    try {
+      found = jobs.findFlexions(this.options().limb, from, windows);
+    } catch (e) {
+      this.status(`live limb: ${(e as Error).message}`, true);
+      return;
+    }
+    this.findMs.push(performance.now() - t0);
+    found.forEach((w, k) => {
+      if (!w || this.flexionTaken[k]) return;
+      this.flexionWindows[k] = w;
+      this.flexionTaken[k] = w[1] - w[0] >= FLEXION_ENOUGH_S || latest - w[1] > FLEXION_ENDED_S;
+    });
+    setHook('limbLiveFlexions', this.flexionTaken.filter(Boolean).length);
+    if (this.flexionTaken.every(Boolean)) {
+      void this.alignWithFlexions('Aligned from the still pose and one flexion per joint (found by themselves). Move the limb.');
+      return;
+    }
     this.promptFlexion();
   }
 
   private promptFlexion(): void {
+    const k = this.flexionTaken.indexOf(false);
+    if (k < 0) return;
     const joints = this.joints;
-    const k = this.flexions.length;
-    const still = k === 0 ? 'trunk' : `${joints[k - 1]} and above`;
-    this.setStep(`Flex the ${joints[k]} alone a few times (${still} still), then press Next (${k + 1} of 3).`);
+    const still = k === 0 ? 'the trunk' : `the ${joints[k - 1]} and above`;
+    const done = joints.filter((_, j) => this.flexionTaken[j]);
+    const moving = this.flexionWindows[k] ? ' (found: keep going)' : '';
+    this.setStep(
+      `Flex the ${joints[k]} alone a few times, ${still} still${moving}${done.length ? `; done: ${done.join(', ')}` : ''} (${done.length} of 3).`,
+    );
   }
 
-  private nextFlexion(): void {
-    const to = nowS();
-    this.flexions.push([this.flexionFromS, to]);
-    this.flexionFromS = to;
-    if (this.flexions.length < 3) {
-      this.promptFlexion();
-      return;
+  /** The flexion windows in force, in joint order (all three taken). */
+  private takenFlexions(): [number, number][] | undefined {
+    return this.flexionTaken.every(Boolean) ? (this.flexionWindows as [number, number][]) : undefined;
+  }
+
+  /** Align from the still pose and the three flexion windows (still in the buffer). */
+  private async alignWithFlexions(done: string): Promise<void> {
+    const flexions = this.takenFlexions()!;
+    const first = Math.min(...flexions.map((w) => w[0]));
+    const last = Math.max(...flexions.map((w) => w[1]));
+    const tracks = this.referenceTracks!.map((r, k) => joinWindows(r, this.tracks[k].window(first, last))) as Tracks;
+    await this.align(done, flexions, tracks);
+  }
+
+  /** A window dragged on the live timeline (s since the live view opened): the still pose or
+   * joint k's flexion, the limb aligned again from it. */
+  setWindow(target: WindowTarget, [from, to]: [number, number]): void {
+    if (!this.threeChosen() || this.state === 'aligning') return;
+    const w: [number, number] = [from + this.originS, to + this.originS];
+    if (target === 'still') {
+      const tracks = this.tracks.map((t) => t.window(w[0], w[1])) as Tracks;
+      if (tracks.some((r) => r.tS.length < 2)) {
+        this.status('the still pose set is not in the live buffer (the last 90 s)', true);
+        return;
+      }
+      this.reference = w;
+      this.referenceTracks = tracks;
+    } else {
+      if (!this.reference) {
+        this.status('set the still pose first', true);
+        return;
+      }
+      this.flexionWindows[target] = w;
+      this.flexionTaken[target] = true;
     }
-    const first = this.flexions[0][0];
-    const tracks = this.referenceTracks!.map((r, k) => joinWindows(r, this.tracks[k].window(first, to))) as Tracks;
-    void this.align('Aligned from the reference pose and one flexion per joint. Move the limb.', this.flexions, tracks);
+    const flexions = this.takenFlexions();
+    if (flexions) void this.alignWithFlexions('Aligned again from the windows set on the timeline.');
+    else void this.align('Aligned again from the still pose set on the timeline.', [], this.referenceTracks!);
   }
 
   /** Align from `tracks` (the reference pose, then the flexion windows if any). */
@@ -316,15 +476,21 @@ export class LiveLimb {
       this.stepText = '';
       this.status(done + quality);
       this.hasAlignment = true;
+      this.refined = flexions.length > 0;
       this.joints = alignment.jointNames;
       this.alignedFlexions = flexions;
       this.alignedWith = settingsKey(options);
       this.alignedTracks = tracks;
       this.on.aligned(alignment);
       this.setState('aligned');
+      if (!this.refined) this.promptFlexion();
     } catch (e) {
-      this.flexions = [];
       this.stepText = '';
+      // The flexions are looked for again (a window that did not fit is dropped).
+      if (flexions.length) {
+        this.flexionSearchFromS = Math.max(...flexions.map((w) => w[1]));
+        this.clearFlexions();
+      } else this.autoCapture = wasAligned;
       this.status(`could not align: ${(e as Error).message}${wasAligned ? ' (the previous alignment is kept)' : ''}`, true);
       this.setState(wasAligned ? 'aligned' : 'idle');
     }
@@ -335,15 +501,39 @@ export class LiveLimb {
   private loop(): void {
     if (!this.active) return;
     requestAnimationFrame(() => {
+      this.frameStartMs = performance.now();
       this.frame++;
       if (this.frame % 30 === 0) this.renderModules();
-      if (this.state === 'capturing') this.checkReference();
-      if (this.state === 'aligned' || this.state === 'refining') {
+      if (this.state === 'idle' && this.autoCapture && this.threeChosen()) this.startReference();
+      const jobs = this.jobsReady;
+      const find = jobs && performance.now() - this.lastFindMs > FIND_EVERY_MS;
+      if (find) this.lastFindMs = performance.now();
+      if (this.state === 'capturing' && find) this.checkReference(jobs);
+      if (this.state === 'aligned') {
         this.checkSilent();
         this.drawPose();
+        if (find) this.checkFlexions(jobs);
       }
+      if (find) this.emitTimeline();
       this.updateGait();
       this.loop();
+    });
+  }
+
+  /** The chosen modules' recent |ω| and the windows, for the live timeline. */
+  private emitTimeline(): void {
+    if (!this.threeChosen()) return;
+    const latest = Math.max(...this.tracks.map((t) => t.latestS));
+    if (!Number.isFinite(latest)) return;
+    const to = Math.ceil(latest / TIMELINE_BIN_S) * TIMELINE_BIN_S;
+    const from = to - TIMELINE_S;
+    const rel = (w: [number, number] | undefined): [number, number] | undefined => w && [w[0] - this.originS, w[1] - this.originS];
+    const n = Math.round(TIMELINE_S / TIMELINE_BIN_S);
+    this.on.timeline({
+      tS: Float64Array.from({ length: n }, (_, i) => from + (i + 0.5) * TIMELINE_BIN_S - this.originS),
+      rateRadS: this.tracks.map((t) => t.rateBins(from, TIMELINE_BIN_S, n)),
+      stillS: this.hasAlignment ? rel(this.reference) : undefined,
+      flexionsS: this.flexionWindows.map(rel),
     });
   }
 
@@ -387,7 +577,8 @@ export class LiveLimb {
     // The pose is as of the newest sample (a silent module's last orientation is held).
     const tS = Math.max(...this.tracks.map((t) => t.latestS));
     const rowMs = this.oldestRowMs;
-    this.oldestRowMs = Infinity;
+    const backMs = this.oldestRowBackMs;
+    this.oldestRowMs = this.oldestRowBackMs = Infinity;
     let pose: LiveLimbPose;
     const t0 = performance.now();
     try {
@@ -396,11 +587,19 @@ export class LiveLimb {
       this.status(`live limb: ${(e as Error).message}`, true);
       return;
     }
-    this.poseMs.push(performance.now() - t0);
+    const t1 = performance.now();
+    this.poseMs.push(t1 - t0);
     this.on.pose(pose, tS);
     this.posesDrawn++;
-    if (Number.isFinite(rowMs)) this.latenciesMs.push(performance.now() - rowMs);
-    for (const list of [this.latenciesMs, this.poseMs]) if (list.length > 2000) list.splice(0, 1000);
+    const drawnMs = performance.now();
+    if (Number.isFinite(rowMs)) {
+      this.latenciesMs.push(drawnMs - rowMs);
+      this.workerMs.push(backMs - rowMs);
+      this.frameWaitMs.push(this.frameStartMs - backMs);
+      this.drawMs.push(drawnMs - t1);
+    }
+    for (const list of [this.latenciesMs, this.poseMs, this.workerMs, this.frameWaitMs, this.drawMs, this.findMs])
+      if (list.length > 2000) list.splice(0, 1000);
   }
 
   /** Lower limb: the foot's gait over the last minute, every few seconds. */

@@ -171,6 +171,20 @@ export class ModuleTrack {
     return n ? Math.sqrt(sum / n) : NaN;
   }
 
+  /** The largest |ω| in each of `n` bins of `binS` from `fromS` (page clock), rad/s; NaN for a bin
+   * with no sample (a line break in the plot). */
+  rateBins(fromS: number, binS: number, n: number): Float32Array {
+    const out = new Float32Array(n).fill(NaN);
+    for (let k = 0; k < this.count; k++) {
+      const i = this.index(k);
+      const b = Math.floor((this.t[i] - fromS) / binS);
+      if (b < 0 || b >= n) continue;
+      const r = Math.hypot(this.g[3 * i], this.g[3 * i + 1], this.g[3 * i + 2]);
+      if (!(out[b] >= r)) out[b] = r;
+    }
+    return out;
+  }
+
   private index(k: number): number {
     return (this.start + k) % this.capacity;
   }

@@ -1,13 +1,15 @@
-// The recorded session's timeline in the guided flow: each limb module's angular rate |ω| over
-// the whole recording, with the still pose and each joint's flexion as labelled bands (found by
-// the analysis, or set by the user). Dragging across it sets the window chosen above it; the
-// view then analyses again with that window typed in.
+// The session's timeline in the guided flow: each limb module's angular rate |ω| over the whole
+// recording (or, live, over the last seconds as they stream), with the still pose and each joint's
+// flexion as labelled bands (found by the analysis or the live detectors, or set by the user).
+// Dragging across it sets the window chosen above it; the view then analyses (or, live, aligns)
+// again with that window.
 import { html, render } from 'lit-html';
 import uPlot from 'uplot';
 import { followWidth, plotWidth } from '../shared/plot-width';
 import { setElementHook } from '../shared/test-hooks';
 import type { LimbResult } from './limb-messages';
 import { SEGMENT_CSS_COLOURS } from './limb-scene';
+import type { LiveTimeline } from './live-limb';
 
 /** Which window a drag sets: the still pose, or joint k's flexion (proximal first). */
 export type WindowTarget = 'still' | 0 | 1 | 2;
@@ -28,6 +30,8 @@ export class SessionTimeline {
   private target: WindowTarget = 'still';
   /** A limb's timeline: dragging sets a window (a gait session has none). */
   private draggable = false;
+  /** The live timeline's series names (its plot is made again only when they change). */
+  private liveKey = '';
 
   constructor(
     private readonly container: HTMLElement,
@@ -41,6 +45,7 @@ export class SessionTimeline {
   show(result: LimbResult | undefined, modules: number[], segmentNames: string[], jointNames: string[], windows: TimelineWindows): void {
     this.plot?.destroy();
     this.plot = undefined;
+    this.liveKey = '';
     const timeline = result?.timeline;
     if (!timeline) {
       render(html``, this.container);
@@ -54,38 +59,69 @@ export class SessionTimeline {
     const names = limb ? segmentNames : (result?.moduleNames ?? []);
     if (!limb) this.windows = {};
     this.draggable = limb;
-    const plot = new uPlot(
-      {
-        width: plotWidth(this.container),
-        height: HEIGHT_PX,
-        legend: { show: true, live: false },
-        cursor: { drag: { x: true, y: false, setScale: false } },
-        scales: { x: { time: false } },
-        axes: [
-          { size: 28, label: 't, s', labelSize: 14 },
-          { size: 44, label: '|ω|, rad/s', labelSize: 14 },
-        ],
-        series: [
-          { label: 't, s' },
-          ...shown.map((m, k) => ({
-            label: `${names[k] ?? `module ${m + 1}`} |ω|, rad/s`,
-            stroke: SEGMENT_CSS_COLOURS[k],
-            width: 1,
-          })),
-        ],
-        hooks: { drawClear: [(u) => this.drawBands(u)], setSelect: [(u) => this.selected(u)] },
-      },
-      [Array.from(timeline.tS), ...shown.map((m) => Array.from(timeline.rateRadS[m]))] as uPlot.AlignedData,
-    );
+    const plot = new uPlot(this.plotOptions(shown.map((m, k) => names[k] ?? `module ${m + 1}`)), [
+      Array.from(timeline.tS),
+      ...shown.map((m) => Array.from(timeline.rateRadS[m])),
+    ] as uPlot.AlignedData);
     this.plot = plot;
+    this.renderHead(
+      limb,
+      plot,
+      'Timeline of the session: the still pose (green) and each joint’s flexion (orange) were found automatically.',
+    );
+    setElementHook(this.container, 'axisS', `${timeline.tS[0]}:${timeline.tS[timeline.tS.length - 1]}`);
+  }
+
+  /** The live modules' last seconds (s since the live view started), the windows found so far;
+   * the plot is kept and its data replaced. */
+  showLive(live: LiveTimeline, segmentNames: string[], jointNames: string[]): void {
+    this.windows = { stillS: live.stillS, flexionsS: live.flexionsS.map((w) => w ?? [NaN, NaN]) };
+    this.jointNames = jointNames;
+    this.draggable = true;
+    const data = [
+      Array.from(live.tS),
+      ...live.rateRadS.map((r) => Array.from(r, (x) => (Number.isNaN(x) ? null : x))),
+    ] as uPlot.AlignedData;
+    const key = JSON.stringify([segmentNames, jointNames]);
+    if (this.plot && key === this.liveKey) {
+      this.plot.setData(data);
+      return;
+    }
+    this.plot?.destroy();
+    this.liveKey = key;
+    this.plot = new uPlot(this.plotOptions(segmentNames), data);
+    this.renderHead(
+      true,
+      this.plot,
+      'Live timeline (s since the live view opened): the still pose (green) and each joint’s flexion (orange), found as the modules stream.',
+    );
+  }
+
+  private plotOptions(names: string[]): uPlot.Options {
+    return {
+      width: plotWidth(this.container),
+      height: HEIGHT_PX,
+      legend: { show: true, live: false },
+      cursor: { drag: { x: true, y: false, setScale: false } },
+      scales: { x: { time: false } },
+      axes: [
+        { size: 28, label: 't, s', labelSize: 14 },
+        { size: 44, label: '|ω|, rad/s', labelSize: 14 },
+      ],
+      series: [{ label: 't, s' }, ...names.map((name, k) => ({ label: `${name} |ω|, rad/s`, stroke: SEGMENT_CSS_COLOURS[k], width: 1 }))],
+      hooks: { drawClear: [(u) => this.drawBands(u)], setSelect: [(u) => this.selected(u)] },
+    };
+  }
+
+  private renderHead(limb: boolean, plot: uPlot, text: string): void {
     const targets: [WindowTarget, string][] = [
       ['still', 'the still pose'],
-      ...jointNames.map((j, k): [WindowTarget, string] => [k as WindowTarget, `the ${j} flexion`]),
+      ...this.jointNames.map((j, k): [WindowTarget, string] => [k as WindowTarget, `the ${j} flexion`]),
     ];
     render(
       html`<div class="timeline-head">${
         limb
-          ? html`<span>Timeline of the session: the still pose (green) and each joint’s flexion (orange) were found automatically.</span>
+          ? html`<span>${text}</span>
           <label>drag across it to set <select id="limb-window-target" @change=${(e: Event) => this.retarget((e.target as HTMLSelectElement).value)}>${targets.map(
             ([v, t]) => html`<option value=${String(v)} ?selected=${v === this.target}>${t}</option>`,
           )}</select></label>`
@@ -94,7 +130,6 @@ export class SessionTimeline {
         <div class="plot">${plot.root}</div>`,
       this.container,
     );
-    setElementHook(this.container, 'axisS', `${timeline.tS[0]}:${timeline.tS[timeline.tS.length - 1]}`);
   }
 
   private retarget(value: string): void {
@@ -114,6 +149,7 @@ export class SessionTimeline {
     const ctx = u.ctx;
     const { top, height } = u.bbox;
     const band = ([a, b]: [number, number], fill: string, label: string) => {
+      if (!Number.isFinite(a) || !Number.isFinite(b)) return; // (a live joint not flexed yet)
       const x0 = u.valToPos(a, 'x', true);
       const x1 = u.valToPos(b, 'x', true);
       ctx.fillStyle = fill;

@@ -55,7 +55,9 @@ export interface PageHooks {
   /** Sample index of the recorded limb shown. */
   limbSample: number;
   /** The live limb's step. */
-  limbLive: 'idle' | 'capturing' | 'aligning' | 'aligned' | 'refining';
+  limbLive: 'idle' | 'capturing' | 'aligning' | 'aligned';
+  /** Joints whose live flexion was found and taken (0–3). */
+  limbLiveFlexions: number;
   /** Live modules offered for the segments. */
   limbLiveModules: number;
   /** Live limb poses drawn. */
