@@ -12,11 +12,11 @@
 // 2-core machine also measures the emulators taking the CPU from the browser.
 // The streams are a real BROAD trial written by csv_to_log, paced at their own byte rate (so ≈ 95
 // samples/s per module) by local WebSocket servers.
-import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
 import { loadavg } from 'node:os';
 import { join, resolve } from 'node:path';
 import { openApp, SCREENSHOT_DIR, startFirmwareBridge, startPacedStream } from '../tests/e2e/harness.mjs';
-import { alignLiveArm, poseArm, rock } from '../tests/e2e/live-arm.mjs';
+import { alignLiveArm, poseArm, rock, simulatedArmLogs } from '../tests/e2e/live-arm.mjs';
 import { runTool } from './run-tool.mjs';
 
 const repo = resolve(new URL('..', import.meta.url).pathname);
@@ -109,31 +109,6 @@ async function measure(links) {
   }
 }
 
-/** The crate's simulated arm session as three module logs, looped to DURATION_S. */
-function simulatedArmLogs() {
-  const out = join(dir, 'arm');
-  runTool('body_accuracy', ['--limb-csv', out, 'upper']);
-  return ['1_upper_arm', '2_forearm', '3_hand'].map((name) => {
-    // 10 s more of the reference pose first (the first sample held, with the sensor noise of
-    // the recording's own first second), so the capture has time to find it.
-    const [header, ...rows] = readFileSync(join(out, `${name}.csv`), 'utf8')
-      .trim()
-      .split('\n');
-    const dt = Number(rows[1].split(',')[0]) - Number(rows[0].split(',')[0]);
-    const still = Math.round(10 / dt);
-    const shift = (row, byS) => {
-      const [t, ...rest] = row.split(',');
-      return [(Number(t) + byS).toFixed(6), ...rest].join(',');
-    };
-    const prefix = Array.from({ length: still }, (_, i) => shift(rows[i % Math.round(1 / dt)], (i - (i % Math.round(1 / dt))) * dt));
-    const csv = join(out, `${name}-still.csv`);
-    writeFileSync(csv, `${[header, ...prefix, ...rows.map((r) => shift(r, still * dt))].join('\n')}\n`);
-    const file = join(out, `${name}.BIN`);
-    runTool('csv_to_log', [csv, file, '--duration', String(LIMB_DURATION_S)]);
-    return readFileSync(file);
-  });
-}
-
 /** Frames, limb poses and their latencies over `ms` in the page. */
 async function measureLimb(qemu) {
   const bridges = [];
@@ -144,7 +119,7 @@ async function measureLimb(qemu) {
       for (let k = 0; k < 3; k++) bridges.push(await startFirmwareBridge({ boardId: k + 1 }));
       await poseArm(bridges);
     } else {
-      for (const log of simulatedArmLogs()) {
+      for (const log of simulatedArmLogs(join(dir, 'arm'), LIMB_DURATION_S)) {
         const wss = await startPacedStream(log, LIMB_DURATION_S);
         servers.push(wss);
         bridges.push({ url: `ws://127.0.0.1:${wss.address().port}` });

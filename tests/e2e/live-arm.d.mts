@@ -13,3 +13,5 @@ export function rockTogether(bridges: { url: string }[], indices: number[], peak
 export function rock(url: string, peakRateDps: number): Promise<void>;
 export function poseArm(bridges: { url: string }[]): Promise<undefined[]>;
 export function alignLiveArm(page: Page, bridges: { url: string }[]): Promise<void>;
+/** The crate's simulated arm session as three module logs (arm, forearm, hand) of `durationS`. */
+export function simulatedArmLogs(out: string, durationS: number): Buffer[];

@@ -2,8 +2,10 @@
 // modules, the simulator's rocking as a known flexion, and the steps that connect the modules in
 // the Live tab and align them in the Limbs tab. Shared by live-limbs.e2e.test.ts and
 // `npm run bench:live -- --limb`.
-import { readFileSync } from 'node:fs';
+import { readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
 import WebSocket from 'ws';
+import { runTool } from '../../scripts/run-tool.mjs';
 import * as fusion from '../../web/src/wasm-pkg/wasm_fusion.js';
 import { quatFromAxisAngle, SIM_OPCODE, simMotionArgs, simPoseArgs } from './harness.mjs';
 
@@ -129,4 +131,30 @@ export async function alignLiveArm(page, bridges) {
   }
   await page.click('#limb-live-reference');
   await page.waitForSelector('body[data-limb-live=aligned]', { timeout: 30_000 });
+}
+
+/** The crate's simulated arm session (still 0–3 s, each joint flexed alone for 3 s, then free
+ * movement; facing 34.4°) as three module logs of `durationS` in `out`, after 10 s more of the
+ * still pose. */
+export function simulatedArmLogs(out, durationS) {
+  runTool('body_accuracy', ['--limb-csv', out, 'upper']);
+  return ['1_upper_arm', '2_forearm', '3_hand'].map((name) => {
+    // 10 s more of the reference pose first (the first sample held, with the sensor noise of
+    // the recording's own first second), so the capture has time to find it.
+    const [header, ...rows] = readFileSync(join(out, `${name}.csv`), 'utf8')
+      .trim()
+      .split('\n');
+    const dt = Number(rows[1].split(',')[0]) - Number(rows[0].split(',')[0]);
+    const still = Math.round(10 / dt);
+    const shift = (row, byS) => {
+      const [t, ...rest] = row.split(',');
+      return [(Number(t) + byS).toFixed(6), ...rest].join(',');
+    };
+    const prefix = Array.from({ length: still }, (_, i) => shift(rows[i % Math.round(1 / dt)], (i - (i % Math.round(1 / dt))) * dt));
+    const csv = join(out, `${name}-still.csv`);
+    writeFileSync(csv, `${[header, ...prefix, ...rows.map((r) => shift(r, still * dt))].join('\n')}\n`);
+    const file = join(out, `${name}.BIN`);
+    runTool('csv_to_log', [csv, file, '--duration', String(durationS)]);
+    return readFileSync(file);
+  });
 }

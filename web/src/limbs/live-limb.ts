@@ -482,6 +482,7 @@ export class LiveLimb {
       this.alignedWith = settingsKey(options);
       this.alignedTracks = tracks;
       this.on.aligned(alignment);
+      setHook('limbLiveStillS', `${(from - this.originS).toFixed(2)}:${(to - this.originS).toFixed(2)}`);
       this.setState('aligned');
       if (!this.refined) this.promptFlexion();
     } catch (e) {

@@ -108,7 +108,11 @@ export class SessionTimeline {
         { size: 28, label: 't, s', labelSize: 14 },
         { size: 44, label: '|ω|, rad/s', labelSize: 14 },
       ],
-      series: [{ label: 't, s' }, ...names.map((name, k) => ({ label: `${name} |ω|, rad/s`, stroke: SEGMENT_CSS_COLOURS[k], width: 1 }))],
+      // (Live, a bin without a sample is a late sample, not a gap: the line spans it.)
+      series: [
+        { label: 't, s' },
+        ...names.map((name, k) => ({ label: `${name} |ω|, rad/s`, stroke: SEGMENT_CSS_COLOURS[k], width: 1, spanGaps: true })),
+      ],
       hooks: { drawClear: [(u) => this.drawBands(u)], setSelect: [(u) => this.selected(u)] },
     };
   }

@@ -56,6 +56,8 @@ export interface PageHooks {
   limbSample: number;
   /** The live limb's step. */
   limbLive: 'idle' | 'capturing' | 'aligning' | 'aligned';
+  /** The still pose of the live limb's alignment, s since the live view opened: "from:to". */
+  limbLiveStillS: string;
   /** Joints whose live flexion was found and taken (0–3). */
   limbLiveFlexions: number;
   /** Live modules offered for the segments. */
