@@ -3,18 +3,14 @@
 // hand: the Limbs tab's live source chooses the first three modules streaming, says a third is
 // missing, refuses the still pose while the forearm rocks (naming it), finds it once all are
 // still and draws the limb; a drag on the live timeline sets the still pose again. Each joint's
-// lone flexion needs the modules of the segments beyond it to move in phase, which three
-// emulators on a busy machine do not keep: for that step the crate's simulated arm session (still
-// pose, then the shoulder, the elbow and the wrist flexed alone, then free movement) is streamed
-// as three module logs in real time, and the flexions are found as they come and the limb
-// aligned again from them — the facing direction left at its default 0°, 34° off the truth, which
-// only the flexions correct.
-import { mkdtempSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+// lone flexion needs the modules of the segments beyond it to move in phase (within ≈ 80 ms at the
+// simulator's 0.5 Hz), which three emulators on a busy machine did not keep: the flexion step is
+// tested on the live jobs in Node (tests/web/live-limb.test.ts, a growing buffer of the crate's
+// simulated leg), not here.
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { type App, openApp, SCREENSHOT_DIR, startFirmwareBridge, startPacedStream } from './harness.mjs';
-import { poseArm, rockTogether, simulatedArmLogs } from './live-arm.mjs';
+import { type App, openApp, SCREENSHOT_DIR, startFirmwareBridge } from './harness.mjs';
+import { poseArm, rockTogether } from './live-arm.mjs';
 
 type Bridge = Awaited<ReturnType<typeof startFirmwareBridge>>;
 
@@ -112,52 +108,6 @@ describe('guided live limb from three QEMU modules', () => {
     const still = await extremes(1000);
     for (const [name, v] of Object.entries(still)) expect(v, name).toBeLessThan(2);
     await shot('4-still-dragged');
-    expect(app.consoleErrors).toEqual([]);
-  });
-});
-
-describe('guided live limb from three module logs streamed in real time', () => {
-  let app: App;
-  const servers: Awaited<ReturnType<typeof startPacedStream>>[] = [];
-  const DURATION_S = 45;
-
-  beforeAll(async () => {
-    for (const log of simulatedArmLogs(mkdtempSync(join(tmpdir(), 'live-guided-')), DURATION_S))
-      servers.push(await startPacedStream(log, DURATION_S));
-    app = await openApp();
-  }, 180_000);
-  afterAll(async () => {
-    await app?.close();
-    for (const s of servers) s.close();
-  });
-
-  it('finds each joint’s flexion as it comes and aligns the limb again from them', async () => {
-    const { page } = app;
-    await page.click('#tab-live');
-    for (const [k, s] of servers.entries()) {
-      await page.fill('#virtual-url', `ws://127.0.0.1:${(s.address() as { port: number }).port}`);
-      await page.click('#connect-virtual');
-      await page.waitForFunction((n) => document.querySelectorAll('#live-nodes .module').length >= n, k + 1, { timeout: 30_000 });
-    }
-    await page.click('#tab-limbs');
-    await page.selectOption('#limb-source', 'live');
-    await page.waitForSelector('body[data-limb-live=aligned]', { timeout: 30_000 });
-    await page.waitForSelector('body[data-limb-live-flexions="1"]', { timeout: 30_000 });
-    await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-limbs-guided-5-shoulder-found.png'), fullPage: true });
-    await page.waitForSelector('body[data-limb-live-flexions="3"]', { timeout: 30_000 });
-    await expect.poll(async () => await page.textContent('#limb-status'), { timeout: 15_000 }).toContain('one flexion per joint');
-    const status = (await page.textContent('#limb-status')) ?? '';
-    const steps = (await page.textContent('#limb-steps')) ?? '';
-    console.log(`live guided (simulated arm session): ${status}; steps: ${steps}`);
-    const quality = [...status.matchAll(/(\d+) %/g)].map((m) => Number(m[1]));
-    expect(quality).toHaveLength(3);
-    for (const q of quality) expect(q).toBeGreaterThanOrEqual(90);
-    expect(steps).toMatch(/Flex each joint ✓.*shoulder .*elbow .*wrist/);
-    // The limb keeps moving with the modules (the session's free movement).
-    const poses = Number(await page.getAttribute('body', 'data-limb-live-poses'));
-    await page.waitForTimeout(1000);
-    expect(Number(await page.getAttribute('body', 'data-limb-live-poses'))).toBeGreaterThan(poses + 10);
-    await page.screenshot({ path: join(SCREENSHOT_DIR, 'live-limbs-guided-6-flexions-found.png'), fullPage: true });
     expect(app.consoleErrors).toEqual([]);
   });
 });

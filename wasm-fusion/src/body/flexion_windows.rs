@@ -65,6 +65,9 @@ pub fn find_flexion_windows(
     Ok([a?, b?, c?])
 }
 
+/// One joint's window `[from, to)`, s, or why it was not found (the joint named).
+pub type JointWindow = Result<(f64, f64), String>;
+
 /// Each joint's window `[from, to)`, s, or why it was not found (the joint named), on its own:
 /// the live limb follows the joints as they are flexed one after the other. The outer error is
 /// for input that does not fit.
@@ -73,7 +76,7 @@ pub fn find_each_flexion_window(
     t_s: &[f64],
     modules: [&[ModuleSample]; 3],
     search: &FlexionSearch,
-) -> Result<[Result<(f64, f64), String>; 3], String> {
+) -> Result<[JointWindow; 3], String> {
     let n = t_s.len();
     if modules.iter().any(|m| m.len() != n) {
         return Err("every module needs one sample per time".into());
