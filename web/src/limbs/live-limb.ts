@@ -34,6 +34,9 @@ const FLEXION_ENDED_S = 1.2;
 /** The live timeline covers the last TIMELINE_S, in bins of TIMELINE_BIN_S. */
 const TIMELINE_S = 40;
 const TIMELINE_BIN_S = 0.05;
+/** The filter's orientation turns less than this over the still pose, degrees: else it is
+ * still settling (after a movement), and the pose is looked for again later. */
+const SETTLED_DEG = 1;
 /** A chosen module silent for longer than this is reported, s. */
 const SILENT_S = 1;
 /** The gait table covers the foot's last GAIT_WINDOW_S, re-analysed every GAIT_EVERY_S. */
@@ -353,6 +356,18 @@ export class LiveLimb {
         rates[k] >= STILL_RAD_S
           ? `the ${this.segmentName(k)} module is moving (${rates[k].toFixed(2)} rad/s RMS over the last second, still is below ${STILL_RAD_S}): hold still`
           : `holding still… (${REFERENCE_S} s are needed)`,
+      );
+      return;
+    }
+    // Still by the gyroscopes, but the filters must have settled too: a pose taken while one
+    // still turns towards its accelerometer and magnetometer would be off by what is left.
+    const turns = this.tracks.map((t) => t.orientationChangeDeg(found[0], found[1]));
+    const settling = turns.findIndex((d) => !(d < SETTLED_DEG));
+    if (settling >= 0) {
+      // The next search starts later in the still stretch.
+      this.captureFromS = (found[0] + found[1]) / 2;
+      this.stillProgress(
+        `holding still; the ${this.segmentName(settling)} module's orientation is still settling (${turns[settling].toFixed(1)}° over ${REFERENCE_S} s, settled is below ${SETTLED_DEG}°)`,
       );
       return;
     }

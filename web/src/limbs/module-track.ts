@@ -171,6 +171,27 @@ export class ModuleTrack {
     return n ? Math.sqrt(sum / n) : NaN;
   }
 
+  /** How far the filter's orientation turned over the samples with `fromS ≤ t < toS`: the
+   * largest angle from the first one, degrees (0 with fewer than two). The gyroscope may be still
+   * while the orientation is not: the filter settling after a movement (its accelerometer and
+   * magnetometer correction, a few degrees per second) turns it with no rate to see. */
+  orientationChangeDeg(fromS: number, toS: number): number {
+    let first = -1;
+    let largest = 0;
+    for (let k = 0; k < this.count; k++) {
+      const i = this.index(k);
+      if (this.t[i] < fromS || this.t[i] >= toS) continue;
+      if (first < 0) {
+        first = i;
+        continue;
+      }
+      let dot = 0;
+      for (let c = 0; c < 4; c++) dot += this.q[4 * first + c] * this.q[4 * i + c];
+      largest = Math.max(largest, 2 * Math.acos(Math.min(1, Math.abs(dot))));
+    }
+    return (largest * 180) / Math.PI;
+  }
+
   /** The largest |ω| in each of `n` bins of `binS` from `fromS` (page clock), rad/s; NaN for a bin
    * with no sample (a line break in the plot). */
   rateBins(fromS: number, binS: number, n: number): Float32Array {

@@ -32,6 +32,10 @@ export class SessionTimeline {
   private draggable = false;
   /** The live timeline's series names (its plot is made again only when they change). */
   private liveKey = '';
+  /** A drag across the plot is under way: live data waits (a slide of the axis meanwhile would
+   * move the window under the pointer, and setData clears the selection being dragged). */
+  private dragging = false;
+  private pendingLive?: uPlot.AlignedData;
 
   constructor(
     private readonly container: HTMLElement,
@@ -84,17 +88,38 @@ export class SessionTimeline {
     ] as uPlot.AlignedData;
     const key = JSON.stringify([segmentNames, jointNames]);
     if (this.plot && key === this.liveKey) {
-      this.plot.setData(data);
+      if (this.dragging) this.pendingLive = data;
+      else this.plot.setData(data);
       return;
     }
     this.plot?.destroy();
     this.liveKey = key;
+    this.dragging = false;
     this.plot = new uPlot(this.plotOptions(segmentNames), data);
+    this.holdWhileDragging(this.plot);
     this.renderHead(
       true,
       this.plot,
       'Live timeline (s since the live view opened): the still pose (green) and each joint’s flexion (orange), found as the modules stream.',
     );
+  }
+
+  /** Live data waits from a press on the plot until just after its release (after uPlot's own
+   * mouseup has turned the selection into the window, on the axis the user saw). */
+  private holdWhileDragging(plot: uPlot): void {
+    plot.over.addEventListener('mousedown', () => {
+      this.dragging = true;
+      window.addEventListener(
+        'mouseup',
+        () =>
+          setTimeout(() => {
+            this.dragging = false;
+            if (this.pendingLive && this.plot === plot) plot.setData(this.pendingLive);
+            this.pendingLive = undefined;
+          }),
+        { once: true },
+      );
+    });
   }
 
   private plotOptions(names: string[]): uPlot.Options {
