@@ -48,6 +48,22 @@ describe('module track', () => {
     expect(track.length).toBe(12);
   });
 
+  it('measures how far the orientation turned while the gyroscope was still (a filter settling)', () => {
+    const track = new ModuleTrack();
+    // 3 s at 100 Hz, no rate; the orientation turns about x at 5°/s for the first 2 s, then holds.
+    for (let k = 0; k < 300; k++) {
+      const r = row(k * 0.01);
+      const half = (Math.min(k * 0.01, 2) * 5 * Math.PI) / 360;
+      r[LiveRow.filterQuat] = Math.cos(half);
+      r[LiveRow.filterQuat + 1] = Math.sin(half);
+      track.push(r, 10 + k * 0.01);
+    }
+    expect(track.orientationChangeDeg(10, 11)).toBeCloseTo(4.95, 1);
+    expect(track.orientationChangeDeg(10, 13)).toBeCloseTo(10, 1);
+    expect(track.orientationChangeDeg(12.01, 13)).toBeLessThan(1e-3);
+    expect(track.orientationChangeDeg(20, 21)).toBe(0);
+  });
+
   it('keeps every sample, and gives the gait its module clock, when samples come late', () => {
     const track = new ModuleTrack();
     // 100 Hz reaching the page 10 ms after it was sampled, except 1.8 s of it that come in one
