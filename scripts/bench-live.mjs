@@ -135,7 +135,7 @@ async function measureLimb(qemu) {
       (ms) =>
         new Promise((done) => {
           const limb = window.margLimbs.liveLimb;
-          const parts = ['latenciesMs', 'poseMs', 'workerMs', 'frameWaitMs', 'drawMs', 'findMs'];
+          const parts = ['latenciesMs', 'poseMs', 'workerMs', 'frameWaitMs', 'drawMs', 'findMs', 'findPageMs'];
           for (const p of parts) limb[p].length = 0;
           const poses0 = limb.posesDrawn;
           let frames = 0;
@@ -155,6 +155,7 @@ async function measureLimb(qemu) {
             done({
               parts: Object.fromEntries(parts.map((p) => [p, median(limb[p])])),
               findMax: Math.max(...limb.findMs),
+              findPageMax: Math.max(...limb.findPageMs),
               fps: frames / s,
               posesPerS: (limb.posesDrawn - poses0) / s,
               median: q(0.5),
@@ -186,7 +187,10 @@ async function measureLimb(qemu) {
     console.log(`| of which: computing the pose on the page, median | ${p.poseMs.toFixed(2)} ms | |`);
     console.log(`| of which: drawing the limb (3D, side view, readout, plot), median | ${p.drawMs.toFixed(1)} ms | |`);
     console.log(
-      `| still/flexion detectors on the live buffer (every 0.4 s), median / max | ${p.findMs.toFixed(2)} / ${result.findMax.toFixed(1)} ms | |`,
+      `| still/flexion detectors (every 0.4 s, in the limbs worker): request → answer, median / max | ${p.findMs.toFixed(1)} / ${result.findMax.toFixed(1)} ms | |`,
+    );
+    console.log(
+      `| of which on the page (windows copied out and posted), median / max | ${p.findPageMs.toFixed(2)} / ${result.findPageMax.toFixed(1)} ms | |`,
     );
     console.log(`| poses measured | ${result.count} | |`);
   } finally {

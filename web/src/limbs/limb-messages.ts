@@ -167,9 +167,19 @@ export interface LiveLimbPose {
   positionsM: Float32Array;
 }
 
+/** The three live modules' windows, proximal first. */
+export type LiveTracks = [TrackWindow, TrackWindow, TrackWindow];
+
 /** The limbs worker's requests (`shared/worker-protocol.ts`). */
 export interface LimbProtocol {
   analyse: { request: { files: File[]; options: LimbOptions }; answer: LimbResult };
   /** Gait of the live foot module over its recent samples. */
   'live-gait': { request: { track: TrackWindow; moduleName: string }; answer: GaitData };
+  /** The live limb's still pose in the modules' recent tracks: `[from, to]` s, or why there is none. */
+  'live-find-still': { request: { limb: LimbOptions['limb']; tracks: LiveTracks }; answer: [number, number] | string };
+  /** Each joint's lone flexion after `fromS` in the modules' tracks (undefined: not flexed alone yet). */
+  'live-find-flexions': {
+    request: { limb: LimbOptions['limb']; fromS: number; tracks: LiveTracks };
+    answer: ([number, number] | undefined)[];
+  };
 }

@@ -1,6 +1,7 @@
 // Web Worker of the Limbs view: opens the session's files and runs the body API of the limbs
 // package (loaded here, so the app's own package stays small; the live limb's alignment and
-// poses are computed on the page, live-limb.ts); the live foot module's gait.
+// poses are computed on the page, live-limb.ts); for the live limb, the still-pose and flexion
+// detectors on the modules' recent tracks and the live foot module's gait.
 
 import { byteStream, readRecording } from '../shared/read-recording';
 import { serveRequests } from '../shared/worker-protocol';
@@ -38,6 +39,8 @@ serveRequests<LimbProtocol>(
   {
     analyse: (r) => analyseFiles(r.files, r.options),
     'live-gait': (r) => live.gait(r.track, r.moduleName),
+    'live-find-still': (r) => live.findStill(r.limb, r.tracks),
+    'live-find-flexions': (r) => live.findFlexions(r.limb, r.fromS, r.tracks),
   },
   ready,
 );

@@ -1,19 +1,20 @@
 // The live limb: three modules streaming in the Live tab, one per segment, aligned here from a
 // still pose and then from one flexion per joint, both found by themselves in the live buffer (the
-// recorded session's detectors, run again as the samples come: no button, no typed seconds), then
-// drawn at every frame from the modules' latest orientations. The windows found are shown on a
-// live timeline, where dragging sets them again. The alignment and the poses are computed here,
+// recorded session's detectors, run again in the Limbs worker as the samples come: no button, no
+// typed seconds), then drawn at every frame from the modules' latest orientations. The windows
+// found are shown on a live timeline, where dragging sets them again. The alignment and the poses are computed here,
 // where the limb is drawn, by the limbs package loaded on the page when live mode is first shown
 // (a pose is three quaternions through the aligned chain, a few microseconds: a round trip to the
 // worker cost more than the pose, and put every frame a frame behind). This class keeps the
 // modules' recent samples (on one clock) and leads the user through the steps. From a lower
 // limb's foot module the gait of the last minute is re-analysed every few seconds, in the Limbs
-// worker.
+// worker too.
 import { html, render } from 'lit-html';
 import type { LiveFeed } from '../live/live-feed';
 import { byId } from '../shared/dom';
 import { setHook } from '../shared/test-hooks';
 import type { WorkerClient } from '../shared/worker-client';
+import type { AnswerOf, RequestOf } from '../shared/worker-protocol';
 import type { GaitData, LimbOptions, LimbProtocol, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
 import { type LiveStepsState, STILL_RAD_S } from './limb-steps';
 import { LiveLimbJobs } from './live-limb-jobs';
@@ -96,10 +97,18 @@ export class LiveLimb {
   /** The alignment in force used the flexions. */
   private refined = false;
   private lastFindMs = -Infinity;
+  /** A detector request is in the limbs worker (one at a time: the next waits for its answer). */
+  private findInFlight = false;
+  /** Bumped when the windows are set again (a new search, a reset, a drag): an answer to an
+   * older request is dropped. */
+  private findEpoch = 0;
   /** Flexions are looked for after this (page clock, s): past windows an alignment refused. */
   private flexionSearchFromS = -Infinity;
-  /** Time to run the detectors on the live buffer, ms (read by `npm run bench:live`). */
+  /** The detectors on the live buffer, run in the limbs worker: each request's round trip, and
+   * the part of it on the page (copying the windows out of the tracks and posting them), ms (read
+   * by `npm run bench:live`). */
   readonly findMs: number[] = [];
+  readonly findPageMs: number[] = [];
   private reference?: [number, number];
   /** The modules' samples over the reference pose, kept for a later refinement. */
   private referenceTracks?: Tracks;
@@ -263,6 +272,7 @@ export class LiveLimb {
   /** Forget the alignment (the modules changed). */
   reset(reason: string): void {
     const had = this.state !== 'idle';
+    this.findEpoch++;
     this.hasAlignment = false;
     this.refined = false;
     this.clearFlexions();
@@ -315,6 +325,7 @@ export class LiveLimb {
       return;
     }
     this.autoCapture = true;
+    this.findEpoch++;
     this.captureFromS = nowS();
     this.refined = false;
     this.clearFlexions();
@@ -331,7 +342,7 @@ export class LiveLimb {
 
   /** While capturing: the still-window detector on the last STILL_SEARCH_S of the three tracks;
    * found → align; else say what is wrong (a module silent, a module moving, not long enough). */
-  private checkReference(jobs: LiveLimbJobs): void {
+  private async checkReference(): Promise<void> {
     const now = nowS();
     const silent = this.tracks.findIndex((t) => now - t.lastReceivedS > SILENT_S);
     if (silent >= 0) {
@@ -343,11 +354,11 @@ export class LiveLimb {
     }
     const latest = Math.min(...this.tracks.map((t) => t.latestS));
     const from = Math.max(this.captureFromS, latest - STILL_SEARCH_S);
+    const t0 = performance.now();
     const windows = this.tracks.map((t) => t.window(from, Infinity)) as Tracks;
     if (windows.some((w) => w.tS.length < 2)) return;
-    const t0 = performance.now();
-    const found = jobs.findStill(this.options().limb, windows);
-    this.findMs.push(performance.now() - t0);
+    const found = await this.find('live-find-still', { limb: this.options().limb, tracks: windows }, t0);
+    if (found === undefined || this.state !== 'capturing') return;
     if (typeof found === 'string') {
       // The module moving most over the last second, or how long they have been still.
       const rates = this.tracks.map((t) => t.rmsRateRadS(latest - 1, Infinity));
@@ -377,6 +388,30 @@ export class LiveLimb {
     void this.align('Aligned from the still pose. Now flex each joint alone in turn.', [], this.referenceTracks);
   }
 
+  /** A detector request to the limbs worker (the windows' buffers moved there, not copied);
+   * undefined when it failed (said in the status) or the windows were set again meanwhile. */
+  private async find<K extends 'live-find-still' | 'live-find-flexions'>(
+    type: K,
+    body: RequestOf<LimbProtocol, K>,
+    t0: number,
+  ): Promise<AnswerOf<LimbProtocol, K> | undefined> {
+    const epoch = this.findEpoch;
+    const transfer = body.tracks.flatMap((w) => [w.tS.buffer, w.quatWxyz.buffer, w.gyrRadS.buffer, w.accMS2.buffer]);
+    this.findInFlight = true;
+    try {
+      const answer = this.client.request(type, body, { transfer });
+      this.findPageMs.push(performance.now() - t0);
+      const found = await answer;
+      this.findMs.push(performance.now() - t0);
+      return epoch === this.findEpoch ? found : undefined;
+    } catch (e) {
+      this.status(`live limb: ${(e as Error).message}`, true);
+      return undefined;
+    } finally {
+      this.findInFlight = false;
+    }
+  }
+
   private stillProgress(note: string): void {
     this.stillNote = note;
     this.setStep(`Stand still: ${this.stillPose()}, for ${REFERENCE_S} s. ${note[0].toUpperCase()}${note.slice(1)}.`);
@@ -391,21 +426,15 @@ export class LiveLimb {
   /** Once aligned from the still pose: each joint's lone flexion, by the recorded session's
    * detector on the buffer since the still pose; a joint's window is taken once it is long
    * enough or over; when all three are, the limb is aligned again with them. */
-  private checkFlexions(jobs: LiveLimbJobs): void {
+  private async checkFlexions(): Promise<void> {
     if (this.refined || !this.reference || this.flexionTaken.every(Boolean)) return;
     const latest = Math.min(...this.tracks.map((t) => t.latestS));
     const from = Math.max(this.reference[1], this.flexionSearchFromS, latest - FLEXION_SEARCH_S);
+    const t0 = performance.now();
     const windows = this.tracks.map((t) => t.window(from, Infinity)) as Tracks;
     if (windows.some((w) => w.tS.length < 2)) return;
-    const t0 = performance.now();
-    let found: ([number, number] | undefined)[];
-    try {
-      found = jobs.findFlexions(this.options().limb, from, windows);
-    } catch (e) {
-      this.status(`live limb: ${(e as Error).message}`, true);
-      return;
-    }
-    this.findMs.push(performance.now() - t0);
+    const found = await this.find('live-find-flexions', { limb: this.options().limb, fromS: from, tracks: windows }, t0);
+    if (found === undefined || this.state !== 'aligned' || this.refined || !this.reference) return;
     found.forEach((w, k) => {
       if (!w || this.flexionTaken[k]) return;
       this.flexionWindows[k] = w;
@@ -449,6 +478,7 @@ export class LiveLimb {
    * joint k's flexion, the limb aligned again from it. */
   setWindow(target: WindowTarget, [from, to]: [number, number]): void {
     if (!this.threeChosen() || this.state === 'aligning') return;
+    this.findEpoch++;
     const w: [number, number] = [from + this.originS, to + this.originS];
     if (target === 'still') {
       const tracks = this.tracks.map((t) => t.window(w[0], w[1])) as Tracks;
@@ -521,14 +551,14 @@ export class LiveLimb {
       this.frame++;
       if (this.frame % 30 === 0) this.renderModules();
       if (this.state === 'idle' && this.autoCapture && this.threeChosen()) this.startReference();
-      const jobs = this.jobsReady;
-      const find = jobs && performance.now() - this.lastFindMs > FIND_EVERY_MS;
+      // The detectors run in the limbs worker, one request at a time.
+      const find = performance.now() - this.lastFindMs > FIND_EVERY_MS;
       if (find) this.lastFindMs = performance.now();
-      if (this.state === 'capturing' && find) this.checkReference(jobs);
+      if (this.state === 'capturing' && find && !this.findInFlight) void this.checkReference();
       if (this.state === 'aligned') {
         this.checkSilent();
         this.drawPose();
-        if (find) this.checkFlexions(jobs);
+        if (find && !this.findInFlight) void this.checkFlexions();
       }
       if (find) this.emitTimeline();
       this.updateGait();
@@ -614,7 +644,7 @@ export class LiveLimb {
       this.frameWaitMs.push(this.frameStartMs - backMs);
       this.drawMs.push(drawnMs - t1);
     }
-    for (const list of [this.latenciesMs, this.poseMs, this.workerMs, this.frameWaitMs, this.drawMs, this.findMs])
+    for (const list of [this.latenciesMs, this.poseMs, this.workerMs, this.frameWaitMs, this.drawMs, this.findMs, this.findPageMs])
       if (list.length > 2000) list.splice(0, 1000);
   }
 
