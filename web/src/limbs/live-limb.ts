@@ -547,6 +547,9 @@ export class LiveLimb {
   private loop(): void {
     if (!this.active) return;
     requestAnimationFrame(() => {
+      // The next frame first: an error in this one's work (reported on the console) does not stop
+      // the live limb.
+      this.loop();
       this.frameStartMs = performance.now();
       this.frame++;
       if (this.frame % 30 === 0) this.renderModules();
@@ -562,7 +565,6 @@ export class LiveLimb {
       }
       if (find) this.emitTimeline();
       this.updateGait();
-      this.loop();
     });
   }
 
