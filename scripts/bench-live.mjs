@@ -135,7 +135,17 @@ async function measureLimb(qemu) {
       (ms) =>
         new Promise((done) => {
           const limb = window.margLimbs.liveLimb;
-          const parts = ['latenciesMs', 'poseMs', 'workerMs', 'frameWaitMs', 'drawMs', 'findMs', 'findPageMs'];
+          const parts = [
+            'latenciesMs',
+            'poseMs',
+            'workerMs',
+            'toPostedMs',
+            'postedToPageMs',
+            'frameWaitMs',
+            'drawMs',
+            'findMs',
+            'findPageMs',
+          ];
           for (const p of parts) limb[p].length = 0;
           const poses0 = limb.posesDrawn;
           let frames = 0;
@@ -183,6 +193,8 @@ async function measureLimb(qemu) {
     console.log(`| same, 95th percentile | ${result.p95.toFixed(1)} ms | |`);
     const p = result.parts;
     console.log(`| of which: live worker (bytes → frames → samples → orientation, and back), median | ${p.workerMs.toFixed(1)} ms | |`);
+    console.log(`|   bytes → the worker posts the rows (hop there, decoding, fusion), median | ${p.toPostedMs.toFixed(1)} ms | |`);
+    console.log(`|   posted → the page takes them (hop back, page busy meanwhile), median | ${p.postedToPageMs.toFixed(1)} ms | |`);
     console.log(`| of which: waiting for the next animation frame, median | ${p.frameWaitMs.toFixed(1)} ms | |`);
     console.log(`| of which: computing the pose on the page, median | ${p.poseMs.toFixed(2)} ms | |`);
     console.log(`| of which: drawing the limb (3D, side view, readout, plot), median | ${p.drawMs.toFixed(1)} ms | |`);

@@ -132,7 +132,8 @@ export class LiveLimb {
   /** When the oldest row of a chosen module not yet in a drawn pose reached the page, ms
    * (performance.now()). */
   private oldestRowMs = Infinity;
-  /** When that row came back from the live worker (decoded and fused), ms. */
+  /** When the live worker posted that row (decoded and fused), and when the page took it, ms. */
+  private oldestRowPostedMs = Infinity;
   private oldestRowBackMs = Infinity;
   /** When this animation frame's callback began, ms. */
   private frameStartMs = 0;
@@ -144,6 +145,10 @@ export class LiveLimb {
   posesDrawn = 0;
   readonly latenciesMs: number[] = [];
   readonly workerMs: number[] = [];
+  /** Of `workerMs`: from the bytes to the worker posting the rows (the hop there, decoding,
+   * fusion), and from that to the page taking them (the hop back, the page busy meanwhile). */
+  readonly toPostedMs: number[] = [];
+  readonly postedToPageMs: number[] = [];
   readonly frameWaitMs: number[] = [];
   readonly drawMs: number[] = [];
   /** Time to compute each pose on the page, ms (read by `npm run bench:live`). */
@@ -225,7 +230,7 @@ export class LiveLimb {
     if (active) {
       this.jobs ??= loadLiveLimbJobs().then((jobs) => (this.jobsReady = jobs));
       this.originS = nowS();
-      this.unsubscribe = this.feed.subscribe((key, row, receivedMs, clock) => this.onRow(key, row, receivedMs, clock));
+      this.unsubscribe = this.feed.subscribe((key, row, receivedMs, clock, postedMs) => this.onRow(key, row, receivedMs, clock, postedMs));
       this.renderModules();
       this.loop();
     } else {
@@ -290,7 +295,7 @@ export class LiveLimb {
     return this.chosenKeys;
   }
 
-  private onRow(key: string, row: Float32Array, receivedMs: number, clock: readonly number[]): void {
+  private onRow(key: string, row: Float32Array, receivedMs: number, clock: readonly number[], postedMs: number): void {
     const ms = Number.isFinite(receivedMs) ? receivedMs : performance.now();
     // (One module may be chosen twice while the user is still choosing.)
     this.chosen().forEach((chosen, k) => {
@@ -298,6 +303,7 @@ export class LiveLimb {
       this.tracks[k].push(row, ms / 1000, clock);
       if (ms < this.oldestRowMs) {
         this.oldestRowMs = ms;
+        this.oldestRowPostedMs = postedMs;
         this.oldestRowBackMs = performance.now();
       }
     });
@@ -626,7 +632,8 @@ export class LiveLimb {
     const tS = Math.max(...this.tracks.map((t) => t.latestS));
     const rowMs = this.oldestRowMs;
     const backMs = this.oldestRowBackMs;
-    this.oldestRowMs = this.oldestRowBackMs = Infinity;
+    const postedMs = this.oldestRowPostedMs;
+    this.oldestRowMs = this.oldestRowBackMs = this.oldestRowPostedMs = Infinity;
     let pose: LiveLimbPose;
     const t0 = performance.now();
     try {
@@ -643,10 +650,24 @@ export class LiveLimb {
     if (Number.isFinite(rowMs)) {
       this.latenciesMs.push(drawnMs - rowMs);
       this.workerMs.push(backMs - rowMs);
+      if (Number.isFinite(postedMs)) {
+        this.toPostedMs.push(postedMs - rowMs);
+        this.postedToPageMs.push(backMs - postedMs);
+      }
       this.frameWaitMs.push(this.frameStartMs - backMs);
       this.drawMs.push(drawnMs - t1);
     }
-    for (const list of [this.latenciesMs, this.poseMs, this.workerMs, this.frameWaitMs, this.drawMs, this.findMs, this.findPageMs])
+    for (const list of [
+      this.latenciesMs,
+      this.poseMs,
+      this.workerMs,
+      this.toPostedMs,
+      this.postedToPageMs,
+      this.frameWaitMs,
+      this.drawMs,
+      this.findMs,
+      this.findPageMs,
+    ])
       if (list.length > 2000) list.splice(0, 1000);
   }
 

@@ -13,8 +13,15 @@ export interface LiveModuleInfo {
 
 /** `receivedMs`: when the row's bytes reached the page (performance.now()); `clock`: the
  * module's clock fitted to its time beacons ([tRefS, hostRefMs, driftPpm, beacons],
- * `LiveSession.clock`), empty when it has none. */
-export type LiveRowListener = (moduleKey: string, row: Float32Array, receivedMs: number, clock: readonly number[]) => void;
+ * `LiveSession.clock`), empty when it has none; `postedMs`: when the live worker posted the row
+ * back (performance.now() of the page). */
+export type LiveRowListener = (
+  moduleKey: string,
+  row: Float32Array,
+  receivedMs: number,
+  clock: readonly number[],
+  postedMs: number,
+) => void;
 
 export interface LiveFeed {
   liveModules(): LiveModuleInfo[];

@@ -41,6 +41,9 @@ export type LiveReply =
       linkErrors: number;
       calibrated: boolean;
       receivedMs: number;
+      /** When the worker posted these rows, Unix ms (performance.timeOrigin + now() in the
+       * worker: its now() counts from another origin than the page's). */
+      postedUnixMs: number;
       /** The module's clock fitted to its time beacons (`LiveSession.clock`): [tRefS, hostRefMs,
        * driftPpm, beacons], or empty before the first TIME_SYNC. */
       clock: number[];

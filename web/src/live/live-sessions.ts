@@ -114,6 +114,7 @@ export class LiveSessions {
           linkErrors: session.linkErrors,
           calibrated: session.calibrated,
           receivedMs,
+          postedUnixMs: performance.timeOrigin + performance.now(),
           clock: Array.from(session.clock()),
         },
         [rows.buffer as ArrayBuffer],

@@ -95,7 +95,7 @@ export class LiveView implements Tab, LiveFeed {
     this.selfTest = new SelfTestView(el.selfTest, () => this.channel());
     this.links = new ModuleLinks(this.worker, {
       changed: (link) => this.onLinkChanged(link),
-      rows: (link, rows, rowLength, receivedMs) => this.onRows(link, rows, rowLength, receivedMs),
+      rows: (link, rows, rowLength, receivedMs, postedMs) => this.onRows(link, rows, rowLength, receivedMs, postedMs),
       bytes: (link, bytes) => {
         if (this.recorder.append(link.id, bytes)) this.askHeader(link);
       },
@@ -324,7 +324,7 @@ export class LiveView implements Tab, LiveFeed {
 
   // ---- samples and rendering ----------------------------------------------------------------
 
-  private onRows(link: ModuleLink, rows: Float32Array, rowLength: number, receivedMs: number): void {
+  private onRows(link: ModuleLink, rows: Float32Array, rowLength: number, receivedMs: number, postedMs: number): void {
     const now = performance.now();
     const e = eulerOffset(this.source);
     for (let off = 0; off < rows.length; off += rowLength) {
@@ -335,7 +335,7 @@ export class LiveView implements Tab, LiveFeed {
       if (m.window.length && tS < m.window.t[m.window.length - 1]) m.window.length = 0;
       m.latest.set(row);
       m.arrivals.push(now);
-      for (const listener of this.rowListeners) listener(m.key, row, receivedMs, link.clock);
+      for (const listener of this.rowListeners) listener(m.key, row, receivedMs, link.clock, postedMs);
       const g = (k: number) => row[LiveRow.gyr + k] * RAD_TO_DEG;
       const mag = (k: number) => row[LiveRow.mag + k];
       m.window.push(tS, [

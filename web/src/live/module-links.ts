@@ -27,8 +27,9 @@ export type LinkState = 'connecting' | 'streaming' | 'silent' | 'lost' | 'closed
 export interface LinkEvents {
   /** State, device info or status of a link changed. */
   changed(link: ModuleLink): void;
-  /** Fused sample rows of a link (layout `LiveRow`); `receivedMs` of the oldest bytes in them. */
-  rows(link: ModuleLink, rows: Float32Array, rowLength: number, receivedMs: number): void;
+  /** Fused sample rows of a link (layout `LiveRow`); `receivedMs` of the oldest bytes in them,
+   * `postedMs` when the live worker posted them (both performance.now() of the page). */
+  rows(link: ModuleLink, rows: Float32Array, rowLength: number, receivedMs: number, postedMs: number): void;
   /** Raw bytes as read (for the recorder), before decoding. */
   bytes?(link: ModuleLink, bytes: Uint8Array): void;
   /** Decoded messages other than samples. */
@@ -326,7 +327,7 @@ export class ModuleLinks {
         const node = msg.rows[off];
         if (!link.nodeIds.includes(node)) link.nodeIds.push(node);
       }
-      this.events.rows(link, msg.rows, msg.rowLength, msg.receivedMs);
+      this.events.rows(link, msg.rows, msg.rowLength, msg.receivedMs, msg.postedUnixMs - performance.timeOrigin);
       for (const l of link.listeners) l.rows?.(msg.rows, msg.rowLength);
     } else {
       link.lostReason = msg.message;
