@@ -61,7 +61,11 @@ export interface PageHooks {
   /** Sample index of the recorded limb shown. */
   limbSample: number;
   /** The live limb's step. */
-  limbLive: 'idle' | 'capturing' | 'aligning' | 'aligned' | 'refining';
+  limbLive: 'idle' | 'capturing' | 'aligning' | 'aligned';
+  /** The still pose of the live limb's alignment, s since the live view opened: "from:to". */
+  limbLiveStillS: string;
+  /** Joints whose live flexion was found and taken (0–3). */
+  limbLiveFlexions: number;
   /** Live modules offered for the segments. */
   limbLiveModules: number;
   /** Live limb poses drawn. */
