@@ -28,6 +28,7 @@ static const struct {
     {OP_TIME_BEACON, "time_beacon"},
     {OP_START_LOG_SESSION, "start_log_session"},
     {OP_SIM_SET_CLOCK_PPM, "sim_set_clock_ppm"},
+    {OP_SIM_SET_GYR_MATRIX, "sim_set_gyr_matrix"},
     {OP_SELF_TEST, "self_test"},
 };
 
@@ -71,8 +72,11 @@ static const char *type_name(uint8_t t) {
     }
 }
 
+/* The block's fields as its format has them: gyr_m in format 2 only. */
 static void calibration_to_json(cJSON *o, const calibration_t *v) {
-    CALIBRATION_FIELDS(TO_S, TO_A)
+    CALIBRATION_V1_FIELDS(TO_S, TO_A)
+    if (v->format == CAL_FORMAT_GYR_MATRIX) { CALIBRATION_GYR_FIELDS(TO_S, TO_A) }
+    TO_S(u32, crc)
     cJSON_AddBoolToObject(o, "crc_ok", calibration_crc_ok(v));
 }
 
@@ -162,6 +166,10 @@ cJSON *message_to_json(const msg_t *m, uint8_t seq) {
             const sim_error_model_t *v = &c->arg.sim_error_model;
             SIM_ERROR_MODEL_FIELDS(TO_S, TO_A)
         }
+        if (c->opcode == OP_SIM_SET_GYR_MATRIX) {
+            const sim_gyr_matrix_t *v = &c->arg.sim_gyr_matrix;
+            SIM_GYR_MATRIX_FIELDS(TO_S, TO_A)
+        }
         if (c->opcode == OP_TIME_BEACON) cJSON_AddNumberToObject(o, "host_t_us", (double)c->arg.host_t_us);
         if (c->opcode == OP_START_LOG_SESSION) cJSON_AddNumberToObject(o, "session_id", c->arg.session_id);
         if (c->opcode == OP_SIM_SET_CLOCK_PPM) cJSON_AddItemToObject(o, "ppm", num(c->arg.clock_ppm));
@@ -178,6 +186,17 @@ static int index_of(const char *const *names, int n, const cJSON *s) {
     for (int i = 0; i < n; i++)
         if (cJSON_IsString(s) && strcmp(names[i], s->valuestring) == 0) return i;
     return -1;
+}
+
+/* A block from its JSON: gyr_m when the format is 2, the identity otherwise. */
+static void calibration_from_json(const cJSON *o, calibration_t *v) {
+    CALIBRATION_V1_FIELDS(FROM_S, FROM_A)
+    if (v->format == CAL_FORMAT_GYR_MATRIX) {
+        CALIBRATION_GYR_FIELDS(FROM_S, FROM_A)
+    } else {
+        for (int i = 0; i < 9; i++) v->gyr_m[i] = i % 4 == 0 ? 1.0f : 0.0f;
+    }
+    FROM_S(u32, crc)
 }
 
 bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
@@ -234,19 +253,14 @@ bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
         return true;
     }
     case MSG_CAL_GET: return true;
-    case MSG_CAL_SET: {
-        calibration_t *v = &m->u.cal_set;
-        CALIBRATION_FIELDS(FROM_S, FROM_A)
-        return true;
-    }
+    case MSG_CAL_SET: calibration_from_json(o, &m->u.cal_set); return true;
     case MSG_CALIBRATION: {
         msg_calibration_t *r = &m->u.calibration;
         {
             msg_calibration_t *v = r;
             REPLY_FIELDS(FROM_S, FROM_A)
         }
-        calibration_t *v = &r->block;
-        CALIBRATION_FIELDS(FROM_S, FROM_A)
+        calibration_from_json(o, &r->block);
         return true;
     }
     case MSG_CAL_ACK: {
@@ -283,6 +297,10 @@ bool message_from_json(const cJSON *o, msg_t *m, uint8_t *seq) {
         if (c->opcode == OP_SIM_SET_ERROR_MODEL) {
             sim_error_model_t *v = &c->arg.sim_error_model;
             SIM_ERROR_MODEL_FIELDS(FROM_S, FROM_A)
+        }
+        if (c->opcode == OP_SIM_SET_GYR_MATRIX) {
+            sim_gyr_matrix_t *v = &c->arg.sim_gyr_matrix;
+            SIM_GYR_MATRIX_FIELDS(FROM_S, FROM_A)
         }
         if (c->opcode == OP_TIME_BEACON) c->arg.host_t_us = (uint64_t)get(o, "host_t_us");
         if (c->opcode == OP_START_LOG_SESSION) c->arg.session_id = (uint32_t)get(o, "session_id");

@@ -64,9 +64,53 @@ static void test_validity(void **state) {
     c.crc ^= 1;
     assert_false(calibration_valid(&c));
     calibration_identity(&c);
-    c.format = 2;
+    c.format = 3;
     c.crc = calibration_crc(&c);
     assert_false(calibration_valid(&c));
+    /* Format 2 is valid, its matrix finite and covered by the CRC. */
+    calibration_identity(&c);
+    c.format = CAL_FORMAT_GYR_MATRIX;
+    c.gyr_m[1] = 0.01f;
+    c.crc = calibration_crc(&c);
+    assert_true(calibration_valid(&c));
+    c.gyr_m[1] = 0.02f;
+    assert_false(calibration_valid(&c));
+    c.gyr_m[1] = INFINITY;
+    c.crc = calibration_crc(&c);
+    assert_false(calibration_valid(&c));
+}
+
+/* The block's length and CRC follow its format: a format-1 block is the 144 bytes it always was
+ * (the matrix not on the wire, the identity when read), a format-2 block 180 with the matrix
+ * before the CRC; CAL_SET of the other format's length is bad_length. */
+static void test_format_2_block_layout(void **state) {
+    (void)state;
+    calibration_t c;
+    calibration_identity(&c);
+    msg_t m = {.type = MSG_CAL_SET, .u.cal_set = c}, back;
+    uint8_t buf[MSG_MAX_PAYLOAD_LEN];
+    assert_int_equal(msg_pack(&m, buf), CALIBRATION_LEN);
+    assert_int_equal(msg_unpack(PROTOCOL_VERSION, MSG_CAL_SET, buf, CALIBRATION_LEN, &back), MSG_OK);
+    assert_true(back.u.cal_set.gyr_m[0] == 1.0f && back.u.cal_set.gyr_m[1] == 0.0f && back.u.cal_set.gyr_m[8] == 1.0f);
+    assert_int_equal(msg_unpack(PROTOCOL_VERSION, MSG_CAL_SET, buf, CALIBRATION_FORMAT_2_LEN, &back),
+                     MSG_ERR_BAD_LENGTH);
+    c.format = CAL_FORMAT_GYR_MATRIX;
+    c.gyr_m[0] = 1.03f, c.gyr_m[5] = -0.012f;
+    c.crc = calibration_crc(&c);
+    m.u.cal_set = c;
+    assert_int_equal(msg_pack(&m, buf), CALIBRATION_FORMAT_2_LEN);
+    assert_int_equal(msg_unpack(PROTOCOL_VERSION, MSG_CAL_SET, buf, CALIBRATION_LEN, &back), MSG_ERR_BAD_LENGTH);
+    assert_int_equal(msg_unpack(PROTOCOL_VERSION, MSG_CAL_SET, buf, CALIBRATION_FORMAT_2_LEN, &back), MSG_OK);
+    assert_memory_equal(back.u.cal_set.gyr_m, c.gyr_m, sizeof c.gyr_m);
+    assert_true(calibration_valid(&back.u.cal_set));
+    /* Applied after the offset and the dead band: one axis 1000 counts out mixes into the others. */
+    const int16_t zero[3] = {0, 0, 0}, gyr[3] = {1000, 0, 0};
+    calibrated_t o;
+    c.gyr_m[3] = 0.02f;
+    calibration_apply(&c, zero, gyr, zero, &o);
+    assert_float_equal(o.gyr_counts[0], 1030.0f, 1e-3f);
+    assert_float_equal(o.gyr_counts[1], 20.0f, 1e-3f);
+    assert_float_equal(o.gyr_counts[2], 0.0f, 1e-6f);
 }
 
 /* The shared vectors of tests/vectors/calibration (format "marg-calibration-vectors/1",
@@ -104,6 +148,13 @@ static int check_sensor_file(const char *path) {
         for (int k = 0; k < 3; k++) {
             c.gyr_offset[k] = (float)num_at(cJSON_GetObjectItem(cal, "offset"), k);
             c.gyr_sigma[k] = (float)num_at(cJSON_GetObjectItem(cal, "sigma"), k);
+        }
+        /* G, when the file has it (the format-2 model). */
+        const cJSON *g = cJSON_GetObjectItem(cal, "gain");
+        if (g) {
+            c.format = CAL_FORMAT_GYR_MATRIX;
+            for (int r = 0; r < 3; r++)
+                for (int k = 0; k < 3; k++) c.gyr_m[r * 3 + k] = (float)num_at(cJSON_GetArrayItem(g, r), k);
         }
     } else if (strcmp(s, "magnetometer") == 0) {
         const cJSON *m = cJSON_GetObjectItem(cal, "soft_iron");
@@ -155,6 +206,7 @@ int main(void) {
         cmocka_unit_test(test_identity_passes_counts_through),
         cmocka_unit_test(test_model),
         cmocka_unit_test(test_validity),
+        cmocka_unit_test(test_format_2_block_layout),
         cmocka_unit_test(test_shared_vectors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -22,10 +22,12 @@ use wasm_fusion::protocol::frame::{build_body, MAX_ENCODED_LEN, PROTOCOL_VERSION
 use wasm_fusion::protocol::le::Writer;
 use wasm_fusion::protocol::messages::{
     msg_type, nack_reason, opcode, sample_flags, sim_motion, status_flags, Calibration, Command, Message, Nack, Reply,
-    Status,
+    Status, CALIBRATION_LEN, CAL_FORMAT_GYR_MATRIX,
 };
 use wasm_fusion::protocol::{cobs, Decoder};
-use wasm_fusion::testkit::protocol_examples::{all_messages, calibration, device_info, sample, status};
+use wasm_fusion::testkit::protocol_examples::{
+    all_messages, calibration, calibration_format_2, device_info, sample, status,
+};
 
 fn dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/vectors/protocol")
@@ -295,14 +297,48 @@ fn cases() -> BTreeMap<String, Value> {
         ),
     );
     let mut later = calibration();
-    later.format = 2;
+    later.format = 3;
     later.crc = later.computed_crc();
     c.insert(
         "calibration_unknown_format".into(),
         case(
-            "a CALIBRATION of format 2 (not this edition's): it decodes, and a host must not apply it",
+            "a CALIBRATION of format 3 (not this edition's; read with format 1's layout): it decodes, and a host must \
+             not apply it",
             frame(&Message::Calibration { reply: Reply::to(30, msg_type::CAL_GET, 0), block: later }, 31),
             true,
+        ),
+    );
+
+    let gyr = calibration_format_2();
+    c.insert(
+        "msg_cal_set_format_2".into(),
+        case(
+            "a CAL_SET of format 2: format 1's fields, the gyroscope matrix gyr_m, the CRC (180 bytes)",
+            frame(&Message::CalSet(gyr), 12),
+            true,
+        ),
+    );
+    c.insert(
+        "msg_calibration_format_2".into(),
+        case(
+            "a CALIBRATION of format 2 answering a CAL_GET",
+            frame(&Message::Calibration { reply: Reply::to(32, msg_type::CAL_GET, 0), block: gyr }, 33),
+            true,
+        ),
+    );
+    let mut short = payload(&Message::CalSet(gyr));
+    short.truncate(CALIBRATION_LEN);
+    let mut b = raw(2, msg_type::CAL_SET, 14, &short);
+    let mut long = payload(&Message::CalSet(calibration()));
+    long.extend([0; 36]);
+    b.extend(raw(2, msg_type::CAL_SET, 15, &long));
+    c.insert(
+        "cal_set_length_of_its_format".into(),
+        case(
+            "a CAL_SET of format 2 cut to format 1's 144 bytes, and one of format 1 in 180 bytes: the block's \
+             length follows its format (bad_length)",
+            b,
+            false,
         ),
     );
 
@@ -697,6 +733,56 @@ fn device_cases() -> BTreeMap<String, Value> {
             ),
     );
 
+    // Format 2 carries the gyroscope matrix G; the device keeps the format it was sent, and a
+    // format-1 set is answered exactly as before (no G on the wire).
+    let mut gyr = cal;
+    gyr.format = CAL_FORMAT_GYR_MATRIX;
+    gyr.seq = 9;
+    gyr.gyr_m = [1.025, 0.0087, -0.0052, -0.0061, 0.98, 0.0079, 0.0044, -0.0093, 1.01];
+    gyr.crc = gyr.computed_crc();
+    let mut gyr_cut = payload(&Message::CalSet(gyr));
+    gyr_cut.truncate(CALIBRATION_LEN);
+    c.insert(
+        "calibration_format_2".into(),
+        Exchange::new()
+            .send(
+                "CAL_SET of format 2 (180 bytes): in force, CAL_ACK with its CRC",
+                frame(&Message::CalSet(gyr), 50),
+                vec![answer("cal_ack", 50, CAL_SET, 0, json!({"cal_seq": 9, "crc": gyr.crc}))],
+            )
+            .send(
+                "CAL_GET: the format-2 block as sent, gyr_m included",
+                frame(&Message::CalGet, 51),
+                vec![answer(
+                    "calibration",
+                    51,
+                    CAL_GET,
+                    0,
+                    // gyr_m as the JSON form writes f32 (the shortest decimal that reads back the same).
+                    json!({"format": 2, "cal_seq": 9, "gyr_m": gyr.gyr_m.map(|v| v.to_string().parse::<f64>().unwrap()), "acc_x": gyr.acc_x, "crc_ok": true}),
+                )],
+            )
+            .send(
+                "a format-2 block cut to format 1's 144 bytes: NACK bad_length, the set in force kept",
+                raw(2, CAL_SET, 52, &gyr_cut),
+                vec![nack(52, CAL_SET, 0, nack_reason::BAD_LENGTH)],
+            )
+            .send(
+                "CAL_SET of format 1 after it: answered as before, with the format-1 block's CRC",
+                frame(&Message::CalSet(cal), 53),
+                vec![answer("cal_ack", 53, CAL_SET, 0, json!({"cal_seq": 7, "crc": cal.crc}))],
+            )
+            .send(
+                "CAL_GET: format 1 again",
+                frame(&Message::CalGet, 54),
+                vec![answer("calibration", 54, CAL_GET, 0, json!({"format": 1, "cal_seq": 7, "crc_ok": true}))],
+            )
+            .done(
+                "calibration format 2 (the gyroscope's sensitivity/misalignment matrix): accepted, kept and answered in \
+                 its format; a format-1 push is answered as before",
+            ),
+    );
+
     // save_calibration numbers the set: the newest cal_seq in flash + 1 (an empty flash counts 0),
     // whatever the host sent; the set in force takes that number and its new CRC.
     let mut saved1 = cal;
@@ -746,9 +832,9 @@ fn device_cases() -> BTreeMap<String, Value> {
 
     let mut bad_crc = cal;
     bad_crc.crc ^= 1;
-    let mut format2 = cal;
-    format2.format = 2;
-    format2.crc = format2.computed_crc();
+    let mut format3 = cal;
+    format3.format = 3;
+    format3.crc = format3.computed_crc();
     let mut nan = cal;
     nan.mag_mr0[1] = f32::NAN;
     nan.crc = nan.computed_crc();
@@ -826,8 +912,8 @@ fn device_cases() -> BTreeMap<String, Value> {
                 vec![nack(45, CAL_SET, 0, nack_reason::BAD_CAL_CRC)],
             )
             .send(
-                "CAL_SET of format 2 (CRC right): NACK bad_argument",
-                frame(&Message::CalSet(format2), 46),
+                "CAL_SET of format 3, not this edition's (CRC right, format 1's length): NACK bad_argument",
+                frame(&Message::CalSet(format3), 46),
                 vec![nack(46, CAL_SET, 0, nack_reason::BAD_ARGUMENT)],
             )
             .send(

@@ -2,7 +2,8 @@
  * raw counts:
  *   accelerometer (g):  [ax ay az] = [x y z 1] · X        (X 4×3, row-major)
  *                       dead band (flag): 0 where |a| < 3σ_g
- *   gyroscope (counts): g = raw − offset; dead band (flag): 0 where |g| < 3σ
+ *   gyroscope (counts): g = raw − offset; dead band (flag): 0 where |g| < 3σ; then G · g
+ *                       (G = gyr_m, format 2; the identity in format 1)
  *   magnetometer:       M1 = MR · (M − MR0)               (unit field) */
 #ifndef APP_CALIBRATION_H
 #define APP_CALIBRATION_H

@@ -250,6 +250,13 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
         }
         d->sim->errors = c->arg.sim_error_model;
         break;
+    case OP_SIM_SET_GYR_MATRIX:
+        if (!lsm9ds0_sim_gyr_matrix_ok(c->arg.sim_gyr_matrix.gyr_matrix)) {
+            nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);
+            return;
+        }
+        memcpy(d->sim->gyr_matrix, c->arg.sim_gyr_matrix.gyr_matrix, sizeof d->sim->gyr_matrix);
+        break;
     case OP_SIM_SET_CLOCK_PPM:
         if (!isfinite(c->arg.clock_ppm) || fabsf(c->arg.clock_ppm) > 1000.0f) {
             nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);

@@ -30,18 +30,41 @@ DEFINE_CODEC(time_sync, msg_time_sync_t, TIME_SYNC_FIELDS)
 DEFINE_CODEC(self_test, msg_self_test_t, SELF_TEST_FIELDS)
 DEFINE_CODEC(ack, msg_ack_t, ACK_FIELDS)
 DEFINE_CODEC(nack, msg_nack_t, NACK_FIELDS)
-DEFINE_CODEC(calibration, calibration_t, CALIBRATION_FIELDS)
+DEFINE_CODEC(cal_v1, calibration_t, CALIBRATION_V1_FIELDS)
+DEFINE_CODEC(cal_gyr, calibration_t, CALIBRATION_GYR_FIELDS)
 DEFINE_CODEC(cal_ack, msg_cal_ack_t, CAL_ACK_FIELDS)
 DEFINE_CODEC(cal_ack_v1, msg_cal_ack_t, CAL_ACK_V1_FIELDS)
 DEFINE_CODEC(sim_motion, sim_motion_t, SIM_MOTION_FIELDS)
 DEFINE_CODEC(sim_pose, sim_pose_t, SIM_POSE_FIELDS)
 DEFINE_CODEC(sim_error_model, sim_error_model_t, SIM_ERROR_MODEL_FIELDS)
+DEFINE_CODEC(sim_gyr_matrix, sim_gyr_matrix_t, SIM_GYR_MATRIX_FIELDS)
 
 _Static_assert(reply_LEN == 3, "reply fields");
 _Static_assert(sample_LEN == 47, "SAMPLE layout");
 _Static_assert(status_v1_LEN == 26 && status_LEN == 29, "STATUS layout");
 _Static_assert(device_info_v1_LEN == 35 && device_info_LEN == 39, "DEVICE_INFO layout");
-_Static_assert(calibration_LEN == CALIBRATION_LEN, "CALIBRATION layout");
+_Static_assert(cal_v1_LEN + 4 == CALIBRATION_LEN && cal_v1_LEN + cal_gyr_LEN + 4 == CALIBRATION_FORMAT_2_LEN,
+               "CALIBRATION layout");
+
+size_t calibration_block_len(uint16_t format) {
+    return format == CAL_FORMAT_GYR_MATRIX ? CALIBRATION_FORMAT_2_LEN : CALIBRATION_LEN;
+}
+
+/* A block laid out by its format: gyr_m only in format 2 (read as the identity otherwise). */
+static uint8_t *put_calibration(uint8_t *p, const calibration_t *v) {
+    p = put_cal_v1(p, v);
+    if (v->format == CAL_FORMAT_GYR_MATRIX) p = put_cal_gyr(p, v);
+    le_put_u32(&p, v->crc);
+    return p;
+}
+static const uint8_t *get_calibration(const uint8_t *p, calibration_t *v) {
+    p = get_cal_v1(p, v);
+    if (v->format == CAL_FORMAT_GYR_MATRIX) p = get_cal_gyr(p, v);
+    else
+        for (int i = 0; i < 9; i++) v->gyr_m[i] = i % 4 == 0 ? 1.0f : 0.0f;
+    v->crc = le_get_u32(&p);
+    return p;
+}
 _Static_assert(cal_ack_LEN == 11, "CAL_ACK layout");
 _Static_assert(log_start_base_LEN == 12 && log_start_LEN == 16, "LOG_START layout");
 _Static_assert(time_sync_LEN == 19, "TIME_SYNC layout");
@@ -74,8 +97,8 @@ int msg_payload_len(uint8_t version, uint8_t type) {
     case MSG_ACK: return ack_LEN;
     case MSG_NACK: return nack_LEN;
     case MSG_CAL_GET: return 0;
-    case MSG_CAL_SET: return calibration_LEN;
-    case MSG_CALIBRATION: return (v2 ? reply_LEN : 0) + calibration_LEN;
+    case MSG_CAL_SET: return CALIBRATION_LEN; /* format 1's; a block's own length follows its format */
+    case MSG_CALIBRATION: return (v2 ? reply_LEN : 0) + CALIBRATION_LEN;
     case MSG_CAL_ACK: return v2 ? cal_ack_LEN : cal_ack_v1_LEN;
     default: return -1;
     }
@@ -99,6 +122,7 @@ int msg_command_args_len(uint8_t opcode) {
     case OP_SIM_SET_MOTION: return sim_motion_LEN;
     case OP_SIM_SET_POSE: return sim_pose_LEN;
     case OP_SIM_SET_ERROR_MODEL: return sim_error_model_LEN;
+    case OP_SIM_SET_GYR_MATRIX: return sim_gyr_matrix_LEN;
     case OP_TIME_BEACON: return 8;
     case OP_START_LOG_SESSION:
     case OP_SIM_SET_CLOCK_PPM: return 4;
@@ -130,6 +154,7 @@ size_t msg_pack(const msg_t *m, uint8_t *payload) {
         case OP_SIM_SET_MOTION: p = put_sim_motion(p, &c->arg.sim_motion); break;
         case OP_SIM_SET_POSE: p = put_sim_pose(p, &c->arg.sim_pose); break;
         case OP_SIM_SET_ERROR_MODEL: p = put_sim_error_model(p, &c->arg.sim_error_model); break;
+        case OP_SIM_SET_GYR_MATRIX: p = put_sim_gyr_matrix(p, &c->arg.sim_gyr_matrix); break;
         case OP_TIME_BEACON: le_put_u64(&p, c->arg.host_t_us); break;
         case OP_START_LOG_SESSION: le_put_u32(&p, c->arg.session_id); break;
         case OP_SIM_SET_CLOCK_PPM: le_put_f32(&p, c->arg.clock_ppm); break;
@@ -145,6 +170,11 @@ size_t msg_pack(const msg_t *m, uint8_t *payload) {
 msg_status_code_t msg_unpack(uint8_t version, uint8_t type, const uint8_t *payload, size_t len, msg_t *m) {
     int want = msg_payload_len(version, type);
     if (want < 0 && type != MSG_COMMAND) return MSG_ERR_UNKNOWN_TYPE;
+    if (type == MSG_CAL_SET || type == MSG_CALIBRATION) {
+        /* The block's length follows its format (the first field of the block). */
+        const size_t at = (size_t)want - CALIBRATION_LEN;
+        if (len >= at + 2) want = (int)(at + calibration_block_len((uint16_t)(payload[at] | payload[at + 1] << 8)));
+    }
     /* A device→host payload may be longer (a later revision's fields, ignored); a request not. */
     if (want >= 0 && (len < (size_t)want || (msg_to_device(type) && len != (size_t)want))) return MSG_ERR_BAD_LENGTH;
     m->type = type;
@@ -196,6 +226,7 @@ msg_status_code_t msg_unpack(uint8_t version, uint8_t type, const uint8_t *paylo
         case OP_SIM_SET_MOTION: get_sim_motion(p, &c->arg.sim_motion); break;
         case OP_SIM_SET_POSE: get_sim_pose(p, &c->arg.sim_pose); break;
         case OP_SIM_SET_ERROR_MODEL: get_sim_error_model(p, &c->arg.sim_error_model); break;
+        case OP_SIM_SET_GYR_MATRIX: get_sim_gyr_matrix(p, &c->arg.sim_gyr_matrix); break;
         case OP_TIME_BEACON: c->arg.host_t_us = le_get_u64(&p); break;
         case OP_START_LOG_SESSION: c->arg.session_id = le_get_u32(&p); break;
         case OP_SIM_SET_CLOCK_PPM: c->arg.clock_ppm = le_get_f32(&p); break;
@@ -209,9 +240,9 @@ msg_status_code_t msg_unpack(uint8_t version, uint8_t type, const uint8_t *paylo
 }
 
 uint32_t calibration_crc(const calibration_t *c) {
-    uint8_t buf[CALIBRATION_LEN];
-    put_calibration(buf, c);
-    return crc32(buf, CALIBRATION_LEN - 4);
+    uint8_t buf[CALIBRATION_FORMAT_2_LEN];
+    size_t n = (size_t)(put_calibration(buf, c) - buf);
+    return crc32(buf, n - 4);
 }
 
 bool calibration_crc_ok(const calibration_t *c) { return calibration_crc(c) == c->crc; }
@@ -220,6 +251,7 @@ void calibration_identity(calibration_t *c) {
     *c = (calibration_t){.format = CAL_FORMAT, .flags = CAL_GYR_DEADBAND};
     c->acc_x[0] = c->acc_x[4] = c->acc_x[8] = 1.0f;
     c->mag_mr[0] = c->mag_mr[4] = c->mag_mr[8] = 1.0f;
+    c->gyr_m[0] = c->gyr_m[4] = c->gyr_m[8] = 1.0f;
     c->crc = calibration_crc(c);
 }
 

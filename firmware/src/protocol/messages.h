@@ -54,6 +54,7 @@ enum opcode {
     OP_SIM_SET_POSE = 0x82,
     OP_SIM_SET_ERROR_MODEL = 0x83,
     OP_SIM_SET_CLOCK_PPM = 0x84, /* revision 1 */
+    OP_SIM_SET_GYR_MATRIX = 0x85,
 };
 
 enum nack_reason {
@@ -107,6 +108,8 @@ enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2, SIM_TUMBLE = 3 
 #define RATE_MIN_HZ 10u
 #define RATE_MAX_HZ 100u
 #define CAL_FORMAT 1u
+/* Format 2: format 1's fields, then the gyroscope matrix gyr_m, then the CRC. */
+#define CAL_FORMAT_GYR_MATRIX 2u
 
 /* power byte of STATUS */
 #define POWER_CHARGING 0x01u
@@ -148,13 +151,18 @@ enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2, SIM_TUMBLE = 3 
 #define ACK_FIELDS(S, A) REPLY_FIELDS(S, A)
 #define NACK_FIELDS(S, A) REPLY_FIELDS(S, A) S(u8, reason)
 /* Calibration coefficients (model in docs/protocol.md): the CRC covers every field before it. */
-#define CALIBRATION_FIELDS(S, A)                                                                                \
+/* The block: format 1's coefficients, format 2's gyroscope matrix (not on the wire in format 1,
+ * the identity in memory), the CRC of the bytes before it. */
+#define CALIBRATION_V1_FIELDS(S, A)                                                                             \
     S(u16, format) S(u32, cal_seq) S(u16, flags) A(f32, acc_x, 12) A(f32, acc_sigma_g, 3) A(f32, gyr_offset, 3) \
-    A(f32, gyr_sigma, 3) A(f32, mag_mr, 9) A(f32, mag_mr0, 3) S(u32, crc)
+    A(f32, gyr_sigma, 3) A(f32, mag_mr, 9) A(f32, mag_mr0, 3)
+#define CALIBRATION_GYR_FIELDS(S, A) A(f32, gyr_m, 9)
+#define CALIBRATION_FIELDS(S, A) CALIBRATION_V1_FIELDS(S, A) CALIBRATION_GYR_FIELDS(S, A) S(u32, crc)
 #define CAL_ACK_V1_FIELDS(S, A) S(u32, cal_seq) S(u32, crc)
 #define CAL_ACK_FIELDS(S, A) REPLY_FIELDS(S, A) CAL_ACK_V1_FIELDS(S, A)
 #define SIM_MOTION_FIELDS(S, A) S(u8, profile) S(f32, rate_dps)
 #define SIM_POSE_FIELDS(S, A) A(f32, quat_wxyz, 4)
+#define SIM_GYR_MATRIX_FIELDS(S, A) A(f32, gyr_matrix, 9)
 /* raw = matrix · ideal counts + offset (counts); matrices row-major. */
 #define SIM_ERROR_MODEL_FIELDS(S, A) \
     A(f32, acc_matrix, 9) A(f32, acc_offset, 3) A(f32, gyr_offset, 3) A(f32, mag_matrix, 9) A(f32, mag_offset, 3)
@@ -183,6 +191,7 @@ typedef struct { REPLY_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) calibration_t block; }
 typedef struct { CAL_ACK_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } msg_cal_ack_t;
 typedef struct { SIM_MOTION_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_motion_t;
 typedef struct { SIM_POSE_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_pose_t;
+typedef struct { SIM_GYR_MATRIX_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_gyr_matrix_t;
 typedef struct { SIM_ERROR_MODEL_FIELDS(MSG_STRUCT_S, MSG_STRUCT_A) } sim_error_model_t;
 // clang-format on
 
@@ -194,6 +203,7 @@ typedef struct {
         sim_motion_t sim_motion;
         sim_pose_t sim_pose;
         sim_error_model_t sim_error_model;
+        sim_gyr_matrix_t sim_gyr_matrix;
         uint64_t host_t_us;  /* time_beacon */
         uint32_t session_id; /* start_log_session */
         float clock_ppm;     /* sim_set_clock_ppm */
@@ -219,8 +229,9 @@ typedef struct {
     } u;
 } msg_t;
 
-#define CALIBRATION_LEN 144u
-#define MSG_MAX_PAYLOAD_LEN 240u /* version 1: 200 */
+#define CALIBRATION_LEN 144u          /* a format-1 block */
+#define CALIBRATION_FORMAT_2_LEN 180u /* + gyr_m */
+#define MSG_MAX_PAYLOAD_LEN 240u      /* version 1: 200 */
 
 typedef enum {
     MSG_OK = 0,
@@ -244,6 +255,9 @@ size_t msg_pack(const msg_t *m, uint8_t *payload);
  * calibration CRC is not checked here. */
 msg_status_code_t msg_unpack(uint8_t version, uint8_t type, const uint8_t *payload, size_t len, msg_t *m);
 
+/* Wire length of a block of this format: format 2's, or format 1's for any other (an unknown
+ * format is read with format 1's layout and refused by calibration_valid). */
+size_t calibration_block_len(uint16_t format);
 /* CRC-32 the calibration should carry (over all fields before crc). */
 uint32_t calibration_crc(const calibration_t *c);
 bool calibration_crc_ok(const calibration_t *c);

@@ -8,6 +8,8 @@
 void lsm9ds0_sim_clear_errors(lsm9ds0_sim_t *s) {
     memset(&s->errors, 0, sizeof s->errors);
     for (int k = 0; k < 3; k++) s->errors.acc_matrix[4 * k] = s->errors.mag_matrix[4 * k] = 1.0f;
+    memset(s->gyr_matrix, 0, sizeof s->gyr_matrix);
+    for (int k = 0; k < 3; k++) s->gyr_matrix[4 * k] = 1.0f;
 }
 
 static bool matrix_ok(const float m[9]) {
@@ -23,6 +25,8 @@ static bool offsets_ok(const float o[3]) {
         if (!isfinite(o[i]) || fabsf(o[i]) > 32768.0f) return false;
     return true;
 }
+
+bool lsm9ds0_sim_gyr_matrix_ok(const float m[9]) { return matrix_ok(m); }
 
 bool lsm9ds0_sim_error_model_ok(const sim_error_model_t *e) {
     return matrix_ok(e->acc_matrix) && matrix_ok(e->mag_matrix) && offsets_ok(e->acc_offset) &&
@@ -117,10 +121,11 @@ static void convert_gyr(lsm9ds0_sim_t *s, uint64_t t_us) {
     const float tau_us = 1e6f / (2.0f * 3.14159265f * gyr_cutoff_hz(s->g_regs[LSM9DS0_CTRL_REG1_G]));
     const float settled = 1.0f - expf(-(float)(t_us - s->gyr.on_ns / 1000u) / tau_us);
     const float st_dps = st_sign_g(s->g_regs[LSM9DS0_CTRL_REG4_G]) * s->st_gyr_dps;
+    float ideal[3], gyr[3];
+    for (int k = 0; k < 3; k++) ideal[k] = (r.gyr_dps[k] + st_dps) * 1000.0f / 8.75f;
+    affine(s->gyr_matrix, ideal, s->errors.gyr_offset, gyr);
     for (int k = 0; k < 3; k++)
-        put(s->g_regs, (uint8_t)(LSM9DS0_OUT_X_L_G + 2 * k),
-            ((r.gyr_dps[k] + st_dps) * 1000.0f / 8.75f + s->errors.gyr_offset[k]) * settled +
-                noise(s, SIM_GYR_NOISE_COUNTS));
+        put(s->g_regs, (uint8_t)(LSM9DS0_OUT_X_L_G + 2 * k), gyr[k] * settled + noise(s, SIM_GYR_NOISE_COUNTS));
 }
 
 static void convert_acc(lsm9ds0_sim_t *s, uint64_t t_us) {

@@ -59,6 +59,7 @@ typedef struct {
     uint8_t g_regs[64], xm_regs[64];
     sim_motion_config_t motion;
     sim_error_model_t errors;
+    float gyr_matrix[9]; /* sim_set_gyr_matrix: gyr = gyr_matrix · ideal + errors.gyr_offset */
     uint64_t (*now_us)(void);
     uint32_t noise_state;
     bool noise_on;
@@ -78,11 +79,13 @@ typedef struct {
 
 /* Power-up: registers at their reset values, both dies powered down. */
 void lsm9ds0_sim_init(lsm9ds0_sim_t *s, uint64_t (*now_us)(void));
-/* The ideal sensor: identity matrices, zero offsets. */
+/* The ideal sensor: identity matrices (the gyroscope's too), zero offsets. */
 void lsm9ds0_sim_clear_errors(lsm9ds0_sim_t *s);
 /* An error model the simulation can apply: finite, matrix entries within ±4 and determinant
  * ≥ 0.1 (invertible, right-handed: a calibration can undo it), offsets within ±32768 counts. */
 bool lsm9ds0_sim_error_model_ok(const sim_error_model_t *e);
+/* A gyroscope sensitivity/misalignment matrix the simulation can apply (the same limits). */
+bool lsm9ds0_sim_gyr_matrix_ok(const float m[9]);
 /* Transactions (chip select held for the whole transfer). */
 spi_dev_t lsm9ds0_sim_g(lsm9ds0_sim_t *s);
 spi_dev_t lsm9ds0_sim_xm(lsm9ds0_sim_t *s);

@@ -10,7 +10,8 @@
 //! on-board orientation away from the known truth while the calibration that undoes them
 //! brings it back; the six accelerometer positions held by `sim_set_pose` read ±1 g on their
 //! axis, the error model shows in the raw counts as M · ideal + offset, and the tumble turns at
-//! its rate. First of all, the device vectors (tests/vectors/protocol/device/, docs/protocol.md's
+//! its rate; a gyroscope with sensitivity errors (`sim_set_gyr_matrix`) reads true rates through a
+//! format-2 calibration's matrix. First of all, the device vectors (tests/vectors/protocol/device/, docs/protocol.md's
 //! rules for a device as requests and the answers they must get) are replayed, each after a
 //! `reboot` (what they assume: a device fresh from boot with nothing saved; the one that saves
 //! runs last).
@@ -34,11 +35,13 @@ mod link {
     use std::time::{Duration, Instant};
 
     use wasm_fusion::json::Json;
+    use wasm_fusion::log::physical_units::SensorModels;
     use wasm_fusion::orientation::{angle_between, orientation_from_wxyz, EulerZyx};
     use wasm_fusion::protocol::describe::message_json;
     use wasm_fusion::protocol::frame::PROTOCOL_VERSION;
     use wasm_fusion::protocol::messages::{
-        msg_type, nack_reason, sim_motion, Calibration, Command, Message, SimErrorModel, CAL_FORMAT,
+        msg_type, nack_reason, sim_motion, Calibration, Command, DeviceInfo, Message, SimErrorModel, CAL_FORMAT,
+        CAL_FORMAT_GYR_MATRIX,
     };
     use wasm_fusion::protocol::{encode, Decoded, Decoder};
 
@@ -293,6 +296,84 @@ mod link {
         (acc, mag)
     }
 
+    /// A simulated gyroscope with sensitivity and cross-axis errors (sim_set_gyr_matrix): its raw
+    /// rates read M · ideal; after a format-2 CAL_SET with G = M⁻¹ the set in force (read back by
+    /// CAL_GET) turns the streamed rates into the true spin, through the model the app applies
+    /// to a module's samples (log/physical_units.rs), while the format-1 set leaves M's error.
+    fn gyroscope_matrix(link: &mut Link, info: &DeviceInfo, format_1: &Calibration) {
+        const SPIN_DPS: f64 = 90.0;
+        let m = [1.03f32, 0.012, -0.008, -0.011, 0.975, 0.009, 0.007, -0.01, 1.03];
+        let s = link.command(Command::SimSetGyrMatrix { gyr_matrix: [1.0, 0.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 1.0] });
+        link.expect_nack(s, nack_reason::BAD_ARGUMENT, "sim_set_gyr_matrix with determinant 0.05");
+        let s = link.command(Command::SimSetGyrMatrix { gyr_matrix: m });
+        link.expect_ack(s, "sim_set_gyr_matrix (gains +3 %, −2.5 %, +3 %, cross-axis ≈ 0.6°)");
+        let s = link.command(Command::SimSetPose { quat_wxyz: [1.0, 0.0, 0.0, 0.0] });
+        link.expect_ack(s, "sim_set_pose Z up");
+        let s = link.command(Command::SimSetMotion { profile: sim_motion::SPIN_Z, rate_dps: SPIN_DPS as f32 });
+        link.expect_ack(s, "sim_set_motion spin about z, 90 °/s");
+        // Worst relative error of the streamed rates, converted with the set in force, against
+        // the true spin (0, 0, 90 °/s).
+        let rate_error = |link: &mut Link, cal: &Calibration| {
+            link.flush();
+            let s = link.samples(100);
+            let models = SensorModels::new(info, Some(cal));
+            let mut mean = [0.0f64; 3];
+            for (_, x) in &s {
+                let w = models.gyr.apply(x.gyr.map(f64::from));
+                for k in 0..3 {
+                    mean[k] += w[k].to_degrees() / s.len() as f64;
+                }
+            }
+            let e = ((mean[0]).powi(2) + (mean[1]).powi(2) + (mean[2] - SPIN_DPS).powi(2)).sqrt() / SPIN_DPS;
+            (e, mean)
+        };
+        let (before, raw) = rate_error(link, format_1);
+        check(
+            (0.02..0.05).contains(&before),
+            &format!(
+                "format-1 set: streamed rates [{:.2}, {:.2}, {:.2}] °/s, {:.2} % off the true spin",
+                raw[0],
+                raw[1],
+                raw[2],
+                100.0 * before
+            ),
+        );
+        let g = nalgebra::Matrix3::from_row_slice(&m.map(f64::from)).try_inverse().expect("invertible");
+        let mut fix = *format_1;
+        fix.format = CAL_FORMAT_GYR_MATRIX;
+        fix.gyr_m = std::array::from_fn(|i| g[(i / 3, i % 3)] as f32);
+        fix.crc = fix.computed_crc();
+        let s = link.send(Message::CalSet(fix));
+        match link.answer_to(s, Duration::from_secs(10)) {
+            Some(Message::CalAck(a)) => check(a.crc == fix.crc, "CAL_SET of format 2 (G = M⁻¹): CAL_ACK with its CRC"),
+            m => fail(&format!("CAL_SET of format 2: {m:?}")),
+        }
+        let s = link.send(Message::CalGet);
+        let in_force = match link.answer_to(s, Duration::from_secs(2)) {
+            Some(Message::Calibration { block, .. }) => block,
+            m => fail(&format!("CAL_GET after the format-2 CAL_SET: {m:?}")),
+        };
+        check(
+            in_force.format == CAL_FORMAT_GYR_MATRIX && in_force.gyr_m == fix.gyr_m && in_force.crc_ok(),
+            "CAL_GET: format 2, G bit-exact",
+        );
+        let (after, w) = rate_error(link, &in_force);
+        check(
+            after < 0.003,
+            &format!(
+                "format-2 set in force: streamed rates [{:.2}, {:.2}, {:.2}] °/s, {:.3} % off the true spin",
+                w[0],
+                w[1],
+                w[2],
+                100.0 * after
+            ),
+        );
+        let s = link.command(Command::SimSetGyrMatrix { gyr_matrix: SimErrorModel::IDENTITY });
+        link.expect_ack(s, "sim_set_gyr_matrix: the ideal gyroscope again");
+        let s = link.command(Command::SimSetMotion { profile: sim_motion::STILL, rate_dps: 0.0 });
+        link.expect_ack(s, "sim_set_motion still");
+    }
+
     /// The six positions of the paper (sim_set_pose), the full error model and the tumble.
     fn poses_and_error_model(link: &mut Link) {
         const ONE_G: f64 = 1000.0 / 0.061; // counts
@@ -384,16 +465,17 @@ mod link {
                 break;
             }
         }
-        match info {
+        let device_info = match info {
             Some(Message::DeviceInfo(i)) => {
                 check(i.protocol_version == 2 && i.hw_flags & 1 == 1, "device info: protocol 2, simulated sensor");
                 check(
                     i.gyr_range_dps == 245 && (i.acc_mg_per_lsb - 0.061).abs() < 1e-6,
                     "device info: ranges and scale factors",
                 );
+                i
             }
             _ => fail("no DEVICE_INFO"),
-        }
+        };
         device_vectors(&mut link);
 
         // Streaming at 100 Hz, then 50 Hz.
@@ -545,6 +627,7 @@ mod link {
         check(fixed < 2.0, &format!("calibration compensating the error: {fixed:.2}° from the truth"));
 
         poses_and_error_model(&mut link);
+        gyroscope_matrix(&mut link, &device_info, &fix);
 
         let s = link.command(Command::StopStream);
         link.expect_ack(s, "stop_stream");

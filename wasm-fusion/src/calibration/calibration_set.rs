@@ -23,7 +23,7 @@
 //! Any of the three sensor sections may be absent. Unknown members are ignored on reading.
 
 use super::accelerometer::{AccelCalibration, AccelQuality};
-use super::gyroscope::{GyroCalibration, GyroFit};
+use super::gyroscope::{GyroCalibration, GyroFit, IDENTITY_GAIN};
 use super::magnetometer::{MagCalibration, MagModel};
 use super::quality::MagQuality;
 use crate::json::Json;
@@ -113,13 +113,19 @@ pub fn accel_quality_json(q: &AccelQuality) -> Json {
     ])
 }
 
+/// The gyroscope section; `gain` (G, 3 rows) only when it is not the identity, so a set without
+/// a sensitivity fit reads as before in any reader of the layout.
 pub fn gyro_json(c: &GyroCalibration) -> Vec<(&'static str, Json)> {
-    vec![
+    let mut v = vec![
         ("rad_s_per_raw", Json::Num(c.rad_s_per_raw)),
         ("offset", Json::nums(&c.offset)),
         ("sigma", Json::nums(&c.sigma)),
         ("deadband", Json::Bool(c.deadband)),
-    ]
+    ];
+    if c.gain != IDENTITY_GAIN {
+        v.push(("gain", rows(&c.gain)));
+    }
+    v
 }
 
 pub fn mag_json(c: &MagCalibration) -> Vec<(&'static str, Json)> {
@@ -222,6 +228,8 @@ impl CalibrationSet {
                     sigma: r.vec3("sigma")?,
                     rad_s_per_raw: r.num("rad_s_per_raw")?,
                     deadband: r.bool("deadband")?,
+                    // A file without it (written before the sensitivity fit): the identity.
+                    gain: if g.get("gain").is_some() { r.rows::<3>("gain")? } else { IDENTITY_GAIN },
                 },
                 quality: g
                     .get("quality")
@@ -271,8 +279,11 @@ impl CalibrationSet {
 
 /// Coefficients of the module's calibration block (CAL_SET / CALIBRATION, docs/protocol.md), in
 /// its wire order: accelerometer X (12, g per count) and σ (3, g), gyroscope offset (3) and σ (3)
-/// in counts, magnetometer MR (9, to the unit sphere) and MR0 (3, counts).
-pub const DEVICE_COEFFICIENTS: usize = 33;
+/// in counts, magnetometer MR (9, to the unit sphere) and MR0 (3, counts), then format 2's
+/// gyroscope matrix G (9, row-major; the identity for a format-1 block).
+pub const DEVICE_COEFFICIENTS: usize = 42;
+/// The coefficients of a format-1 block (the first 33 of [`DEVICE_COEFFICIENTS`]).
+pub const DEVICE_COEFFICIENTS_FORMAT_1: usize = 33;
 
 /// The raw unit of a section fitted to a module's raw counts (the only ones a module takes).
 pub const RAW_COUNTS: &str = "LSB";
@@ -310,6 +321,7 @@ impl CalibrationSet {
             counts(&g.info, "gyroscope")?;
             put(15, &g.calibration.offset);
             put(18, &g.calibration.sigma);
+            put(33, g.calibration.gain.as_flattened());
             flags = set_flag(flags, DEVICE_FLAG_GYR_DEADBAND, g.calibration.deadband);
         }
         if let Some(m) = &self.magnetometer {
@@ -415,11 +427,13 @@ mod tests {
         assert_eq!(k[18], 30.0);
         assert!((k[21] - 1.01 / 48.2).abs() < 1e-15, "MR rescaled to the unit sphere");
         assert_eq!(k[30..33], [10.0, -20.0, 5.5]);
+        assert_eq!(k[33..36], [1.02, 0.004, -0.003], "G after the magnetometer (format 2)");
         assert_eq!(flags, DEVICE_FLAG_GYR_DEADBAND, "acc dead band off, gyro on");
-        // A set without a gyroscope keeps the module's values.
+        // A set without a gyroscope keeps the module's values, G included.
         set.gyroscope = None;
         let (k, _) = set.device_block(&current, 0).unwrap();
         assert_eq!(k[15..21], current[15..21]);
+        assert_eq!(k[33..42], current[33..42]);
         // A fit to other data than counts is refused with its unit named.
         set.magnetometer.as_mut().unwrap().info.raw_unit = "µT".into();
         assert!(set.device_block(&current, 0).unwrap_err().contains("\"µT\""));
@@ -451,6 +465,7 @@ mod tests {
                     sigma: [30.0, 31.0, 29.0],
                     rad_s_per_raw: 1.527e-4,
                     deadband: true,
+                    gain: [[1.02, 0.004, -0.003], [-0.002, 0.985, 0.006], [0.003, -0.005, 1.01]],
                 },
                 quality: Some((0.001, 200)),
             }),
@@ -484,6 +499,19 @@ mod tests {
         assert!(text.contains("\"created_utc\": \"2026-12-13T00:00:00Z\""), "{text}");
         let partial = CalibrationSet { accelerometer: None, magnetometer: None, ..set };
         assert_eq!(CalibrationSet::from_json(&partial.to_json().pretty()).unwrap(), partial);
+    }
+
+    #[test]
+    fn a_file_without_the_gyroscope_gain_reads_as_the_identity() {
+        let mut set = example();
+        let text = set.to_json().pretty();
+        assert!(text.contains("\"gain\""), "{text}");
+        set.gyroscope.as_mut().unwrap().calibration.gain = IDENTITY_GAIN;
+        let old = set.to_json().pretty();
+        assert!(!old.contains("\"gain\""), "an identity G is not written (the layout of files before it)");
+        assert_eq!(CalibrationSet::from_json(&old).unwrap(), set);
+        let bad = text.replacen("\"gain\": [", "\"gain\": [[1, 2], ", 1);
+        assert_eq!(CalibrationSet::from_json(&bad).unwrap_err(), "gyroscope.gain must be 3 rows of 3 numbers");
     }
 
     #[test]

@@ -43,7 +43,11 @@ impl Default for GyroSettings {
 /// Fewest samples for an offset (0.2 s at 100 Hz).
 pub const MIN_SAMPLES: usize = 20;
 
-/// A gyroscope calibration: `calibrated_rad_s = (raw − offset) · rad_s_per_raw`.
+/// The gain of a gyroscope without a sensitivity/misalignment calibration.
+pub const IDENTITY_GAIN: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// A gyroscope calibration: `calibrated_rad_s = G · (raw − offset) · rad_s_per_raw`, G the
+/// sensitivity/misalignment matrix of gyroscope_rotations.rs (the identity when not fitted).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GyroCalibration {
     /// Mean at rest, raw unit.
@@ -54,18 +58,21 @@ pub struct GyroCalibration {
     pub rad_s_per_raw: f64,
     /// Set readings within 3σ of the offset to zero.
     pub deadband: bool,
+    /// G, row-major, unit-free: applied after the offset and the dead band.
+    pub gain: [[f64; 3]; 3],
 }
 
 impl GyroCalibration {
-    /// Calibrate one sample (raw unit → rad/s).
+    /// Calibrate one sample (raw unit → rad/s). The dead band is decided per axis on
+    /// `raw − offset` (σ is a raw axis's noise), before G mixes the axes.
     #[inline]
     pub fn apply(&self, raw: [f64; 3]) -> [f64; 3] {
-        let mut out = [0.0; 3];
-        for (a, o) in out.iter_mut().enumerate() {
-            let d = raw[a] - self.offset[a];
-            *o = if self.deadband && d.abs() < 3.0 * self.sigma[a] { 0.0 } else { d * self.rad_s_per_raw };
+        let mut d = [0.0; 3];
+        for (a, o) in d.iter_mut().enumerate() {
+            let v = raw[a] - self.offset[a];
+            *o = if self.deadband && v.abs() < 3.0 * self.sigma[a] { 0.0 } else { v * self.rad_s_per_raw };
         }
-        out
+        self.gain.map(|row| row[0] * d[0] + row[1] * d[1] + row[2] * d[2])
     }
 }
 
@@ -107,7 +114,13 @@ pub fn calibrate(raw: &[[f64; 3]], settings: &GyroSettings) -> Result<GyroFit, C
         return Err(CalibrationError::OffsetTooLarge { offset_rad_s, max_rad_s: settings.max_offset_rad_s });
     }
     Ok(GyroFit {
-        calibration: GyroCalibration { offset, sigma, rad_s_per_raw: k, deadband: settings.deadband },
+        calibration: GyroCalibration {
+            offset,
+            sigma,
+            rad_s_per_raw: k,
+            deadband: settings.deadband,
+            gain: IDENTITY_GAIN,
+        },
         drift_rad_s,
         samples: raw.len(),
     })

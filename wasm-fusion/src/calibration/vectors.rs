@@ -114,6 +114,40 @@ fn gyroscope_vectors() -> Json {
     )
 }
 
+/// The gyroscope of [`gyroscope_vectors`] with a sensitivity/misalignment matrix G fitted from
+/// simulated turns between still poses (gyroscope_rotations.rs; the sensor ±3 % gains, ±1°
+/// cross-axis): the model of a format-2 calibration block.
+fn gyroscope_matrix_vectors() -> Json {
+    use super::gyroscope_rotations::calibrate_turns;
+    use crate::testkit::gyroscope_simulation::{simulated_turns, GyroSensor};
+    let mut rng = SplitMix64::new(0x6F2);
+    let sensor = GyroSensor::random(&mut rng, 0.03, 1.0);
+    let gain = calibrate_turns(&simulated_turns(&mut rng, &sensor, 14)).expect("varied turns calibrate").gain;
+    let offset = [rng.range(-300.0, 300.0), rng.range(-300.0, 300.0), rng.range(-300.0, 300.0)];
+    let still: Vec<[f64; 3]> = (0..200).map(|_| int16(offset.map(|o| o + 34.0 * rng.normal()))).collect();
+    let settings = GyroSettings { rad_s_per_raw: 8.75e-3f64.to_radians(), ..Default::default() };
+    let cal = gyroscope::GyroCalibration {
+        gain,
+        ..gyroscope::calibrate(&still, &settings).expect("still samples calibrate").calibration
+    };
+    let plain = gyroscope::GyroCalibration { deadband: false, ..cal };
+    let mut raws: Vec<[f64; 3]> = still[..6].to_vec();
+    raws.push(int16(offset));
+    raws.push([0.0; 3]);
+    raws.push([32767.0, -32768.0, 1.0]);
+    // One axis outside the dead band, the others inside: G still mixes the one into all three.
+    raws.push(int16([offset[0] + 400.0, offset[1], offset[2]]));
+    raws.extend((0..10).map(|_| int16(offset.map(|o| o + rng.range(-20000.0, 20000.0)))));
+    let cases = raws.iter().map(|&r| case(r, plain.apply(r), Some(cal.apply(r)))).collect();
+    file(
+        "gyroscope",
+        "LSM9DS0-like gyroscope at ±245 °/s (int16 counts) with ±3 % sensitivity and ±1° cross-axis errors: offset and σ (counts) from 2 s at rest, gain G from 13 simulated turns between still poses; output in rad/s (a format-2 block)",
+        "d[a] = raw[a] − offset[a]; calibrated[r] = Σ_a gain[r][a]·d[a]·rad_s_per_raw; calibrated_deadband: d[a] = 0 where |d[a]| < 3·sigma[a], then the same",
+        gyro_json(&cal),
+        cases,
+    )
+}
+
 /// Magnetometer at ±2 gauss (0.08 mgauss/LSB) with hard and soft iron, calibrated to a unit
 /// sphere (what the firmware applies).
 fn magnetometer_vectors() -> Json {
@@ -171,8 +205,18 @@ fn check_self_consistent(v: &Json) {
             }
             "gyroscope" => {
                 let (o, s, k) = (v3("offset"), v3("sigma"), c.get("rad_s_per_raw").and_then(Json::as_f64).unwrap());
+                // G (format 2), or the identity when the file has none (format 1).
+                let g = if c.get("gain").is_some() {
+                    rows("gain")
+                } else {
+                    vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+                };
+                let mix = |d: [f64; 3]| {
+                    let d = d.map(|x| x * k);
+                    [0, 1, 2].map(|r| g[r][0] * d[0] + g[r][1] * d[1] + g[r][2] * d[2])
+                };
                 let d = [0, 1, 2].map(|a| raw[a] - o[a]);
-                (d.map(|x| x * k), Some([0, 1, 2].map(|a| if d[a].abs() < 3.0 * s[a] { 0.0 } else { d[a] * k })))
+                (mix(d), Some(mix([0, 1, 2].map(|a| if d[a].abs() < 3.0 * s[a] { 0.0 } else { d[a] }))))
             }
             _ => {
                 let (m, h) = (rows("soft_iron"), v3("hard_iron"));
@@ -197,6 +241,7 @@ fn shared_calibration_vectors_are_current() {
     for (name, v) in [
         ("accelerometer", accelerometer_vectors()),
         ("gyroscope", gyroscope_vectors()),
+        ("gyroscope_matrix", gyroscope_matrix_vectors()),
         ("magnetometer", magnetometer_vectors()),
     ] {
         check_self_consistent(&v);

@@ -7,7 +7,7 @@
 //! (docs/protocol.md, "Calibration").
 
 use crate::calibration::accelerometer::AccelCalibration;
-use crate::calibration::gyroscope::GyroCalibration;
+use crate::calibration::gyroscope::{GyroCalibration, IDENTITY_GAIN};
 use crate::calibration::magnetometer::{MagCalibration, MagModel};
 use crate::protocol::messages::{cal_flags, Calibration, DeviceInfo};
 
@@ -84,10 +84,19 @@ impl SensorModels {
                 sigma: f(&c.gyr_sigma).try_into().unwrap(),
                 rad_s_per_raw: rad_s_per_count,
                 deadband: c.flags & cal_flags::GYR_DEADBAND != 0,
+                // G of a format-2 block (a format-1 block reads as the identity).
+                gain: {
+                    let m = f(&c.gyr_m);
+                    [[m[0], m[1], m[2]], [m[3], m[4], m[5]], [m[6], m[7], m[8]]]
+                },
             },
-            None => {
-                GyroCalibration { offset: [0.0; 3], sigma: [0.0; 3], rad_s_per_raw: rad_s_per_count, deadband: false }
-            }
+            None => GyroCalibration {
+                offset: [0.0; 3],
+                sigma: [0.0; 3],
+                rad_s_per_raw: rad_s_per_count,
+                deadband: false,
+                gain: IDENTITY_GAIN,
+            },
         };
         let (mag, mag_unit) = match cal {
             Some(c) if c.converts_mag() => {
@@ -144,6 +153,7 @@ pub fn onboard_nwu_to_enu(q: [f32; 4]) -> [f32; 4] {
 mod tests {
     use super::*;
     use crate::orientation::{angle_between, change_earth_frame, orientation_from_wxyz, EarthFrame};
+    use crate::protocol::messages::{CAL_FORMAT, IDENTITY_GYR_M};
     use crate::testkit::protocol_examples;
 
     fn info() -> DeviceInfo {
@@ -198,12 +208,40 @@ mod tests {
         // A later calibration format (docs/protocol.md, "Extending the protocol"): its bytes are
         // not format 1's layout, so nothing of it is used, not even the gyroscope offset.
         let mut cal = protocol_examples::calibration();
-        cal.format = 2;
+        cal.format = 3;
         cal.crc = cal.computed_crc();
         let m = SensorModels::new(&info(), Some(&cal));
         assert!(!m.calibrated);
         assert_eq!(m.mag_unit, MagUnit::Microtesla);
         assert_eq!(m.gyr.offset, [0.0; 3]);
+    }
+
+    #[test]
+    fn a_format_2_block_applies_its_gyroscope_matrix_after_the_offset() {
+        let cal = protocol_examples::calibration_format_2();
+        let info = info();
+        let m = SensorModels::new(&info, Some(&cal));
+        let k = f64::from(info.gyr_mdps_per_lsb) * 1e-3 * std::f64::consts::PI / 180.0;
+        // 1000 counts above the offset on x (well outside the dead band): G's first column.
+        let raw = [1014, -3, 0];
+        let p = m.apply(&node_with([0, 0, 16000], raw, [200, 100, -300], [1.0, 0.0, 0.0, 0.0]));
+        let d = [1014.0 - 14.2f64, 0.0, 0.0]; // y and z within 3σ of their offsets: the dead band
+        for r in 0..3 {
+            let expect = f64::from(cal.gyr_m[3 * r]) * d[0] * k;
+            assert!((f64::from(p.gyr_rad_s[r]) - expect).abs() < 1e-6, "axis {r}: {} vs {expect}", p.gyr_rad_s[r]);
+        }
+        // The same block in format 1 (G not carried): the identity.
+        let mut one = cal;
+        one.format = CAL_FORMAT;
+        one.gyr_m = IDENTITY_GYR_M;
+        one.crc = one.computed_crc();
+        let p1 = SensorModels::new(&info, Some(&one)).apply(&node_with(
+            [0, 0, 16000],
+            raw,
+            [200, 100, -300],
+            [1.0, 0.0, 0.0, 0.0],
+        ));
+        assert!((f64::from(p1.gyr_rad_s[0]) - d[0] * k).abs() < 1e-6 && p1.gyr_rad_s[1] == 0.0);
     }
 
     #[test]

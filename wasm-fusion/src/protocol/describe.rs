@@ -59,6 +59,9 @@ fn calibration<S: FieldSink>(o: &mut S, c: &Calibration) {
     o.f32s("gyr_sigma", &c.gyr_sigma);
     o.f32s("mag_mr", &c.mag_mr);
     o.f32s("mag_mr0", &c.mag_mr0);
+    if c.format == CAL_FORMAT_GYR_MATRIX {
+        o.f32s("gyr_m", &c.gyr_m);
+    }
     o.num("crc", f64::from(c.crc));
     o.bool("crc_ok", c.crc_ok());
 }
@@ -81,6 +84,7 @@ fn command_name(c: &Command) -> &'static str {
         Command::TimeBeacon { .. } => "time_beacon",
         Command::StartLogSession { .. } => "start_log_session",
         Command::SimSetClockPpm { .. } => "sim_set_clock_ppm",
+        Command::SimSetGyrMatrix { .. } => "sim_set_gyr_matrix",
         Command::SelfTest => "self_test",
     }
 }
@@ -174,6 +178,7 @@ pub fn describe_message<S: FieldSink>(d: &Decoded, o: &mut S) {
                 Command::TimeBeacon { host_t_us } => o.num("host_t_us", *host_t_us as f64),
                 Command::StartLogSession { session_id } => o.num("session_id", f64::from(*session_id)),
                 Command::SimSetClockPpm { ppm } => o.f32("ppm", *ppm),
+                Command::SimSetGyrMatrix { gyr_matrix } => o.f32s("gyr_matrix", gyr_matrix),
                 _ => {}
             }
         }

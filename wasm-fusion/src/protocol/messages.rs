@@ -49,6 +49,9 @@ pub mod opcode {
     pub const SIM_SET_ERROR_MODEL: u8 = 0x83;
     /// Revision 1: run the module's time base this many ppm fast (negative: slow).
     pub const SIM_SET_CLOCK_PPM: u8 = 0x84;
+    /// Test-only: the simulated gyroscope's sensitivity/misalignment (calibration format 2's G
+    /// undoes it).
+    pub const SIM_SET_GYR_MATRIX: u8 = 0x85;
 }
 
 /// The additions to version 2 this crate reads and a device of this edition reports in
@@ -291,8 +294,10 @@ pub struct SelfTestResult {
     pub items: [SelfTestItem; self_test::ITEMS.len()],
 }
 
-/// Calibration format version of [`Calibration::format`].
+/// Calibration format of [`Calibration::format`]: 1, the first model (144-byte block).
 pub const CAL_FORMAT: u16 = 1;
+/// Format 2: format 1 plus the gyroscope sensitivity/misalignment matrix (180-byte block).
+pub const CAL_FORMAT_GYR_MATRIX: u16 = 2;
 
 /// Bits of [`Calibration::flags`]: the paper's dead bands (components below 3σ set to 0).
 pub mod cal_flags {
@@ -302,7 +307,8 @@ pub mod cal_flags {
 
 /// Calibration coefficients, applied to raw counts (docs/protocol.md, "Calibration"; the model
 /// of wasm-fusion's `calibration` module): accelerometer `[x y z 1]·X` (g), gyroscope
-/// `raw − offset` (counts), magnetometer `MR·(raw − MR0)` (unit field); optional dead bands.
+/// `G·(raw − offset)` (counts; G the identity in format 1), magnetometer `MR·(raw − MR0)` (unit
+/// field); optional dead bands.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Calibration {
     pub format: u16,
@@ -321,6 +327,9 @@ pub struct Calibration {
     pub mag_mr: [f32; 9],
     /// MR0, counts.
     pub mag_mr0: [f32; 3],
+    /// G, the gyroscope's sensitivity and misalignment, 3×3 row-major, unit-free (format 2; a
+    /// format-1 block has none on the wire and reads as the identity).
+    pub gyr_m: [f32; 9],
     /// CRC-32 of the bytes before it in the payload.
     pub crc: u32,
 }
@@ -330,6 +339,8 @@ pub const IDENTITY_ACC_X: [f32; 12] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1
 /// The magnetometer parts of the identity set (MR = I, MR0 = 0).
 pub const IDENTITY_MAG_MR: [f32; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 pub const IDENTITY_MAG_MR0: [f32; 3] = [0.0; 3];
+/// The gyroscope matrix of a format-1 block (and of the identity set).
+pub const IDENTITY_GYR_M: [f32; 9] = IDENTITY_MAG_MR;
 
 impl Calibration {
     /// The identity calibration with a valid CRC.
@@ -344,10 +355,17 @@ impl Calibration {
             gyr_sigma: [0.0; 3],
             mag_mr: IDENTITY_MAG_MR,
             mag_mr0: IDENTITY_MAG_MR0,
+            gyr_m: IDENTITY_GYR_M,
             crc: 0,
         };
         c.crc = c.computed_crc();
         c
+    }
+    /// Bytes of this block on the wire: [`CALIBRATION_FORMAT_2_LEN`] for format 2,
+    /// [`CALIBRATION_LEN`] for format 1 (and for a format this crate does not know, which is
+    /// read with format 1's layout and never applied).
+    pub fn wire_len(&self) -> usize {
+        block_len(self.format)
     }
     fn write_coefficients(&self, w: &mut Writer) {
         w.u16(self.format)
@@ -359,6 +377,9 @@ impl Calibration {
             .f32s(&self.gyr_sigma)
             .f32s(&self.mag_mr)
             .f32s(&self.mag_mr0);
+        if self.format == CAL_FORMAT_GYR_MATRIX {
+            w.f32s(&self.gyr_m);
+        }
     }
     /// The CRC the coefficients should carry.
     pub fn computed_crc(&self) -> u32 {
@@ -369,9 +390,9 @@ impl Calibration {
     pub fn crc_ok(&self) -> bool {
         self.crc == self.computed_crc()
     }
-    /// A block a host may apply: the format this crate knows, with its CRC right.
+    /// A block a host may apply: a format this crate knows (1 or 2), with its CRC right.
     pub fn usable(&self) -> bool {
-        self.format == CAL_FORMAT && self.crc_ok()
+        matches!(self.format, CAL_FORMAT | CAL_FORMAT_GYR_MATRIX) && self.crc_ok()
     }
     /// The accelerometer part converts counts to g: `acc_x` is not exactly the identity's.
     /// (An identity part leaves counts; a host then uses DEVICE_INFO's nominal scale.)
@@ -385,8 +406,19 @@ impl Calibration {
     }
 }
 
-/// Size of the calibration block on the wire (and in flash).
+/// Size of a format-1 calibration block on the wire (and in flash).
 pub const CALIBRATION_LEN: usize = 144;
+/// Size of a format-2 block: format 1's fields, then `gyr_m` (36 bytes), then the CRC.
+pub const CALIBRATION_FORMAT_2_LEN: usize = CALIBRATION_LEN + 36;
+
+/// Wire length of a block of this format (format 1's for any format but 2).
+pub fn block_len(format: u16) -> usize {
+    if format == CAL_FORMAT_GYR_MATRIX {
+        CALIBRATION_FORMAT_2_LEN
+    } else {
+        CALIBRATION_LEN
+    }
+}
 
 /// Errors injected into the simulated sensor (test-only command): raw = M · ideal + offset,
 /// in counts, M row-major. The identity model is the ideal sensor.
@@ -469,6 +501,11 @@ pub enum Command {
     },
     /// Revision 2: check the module's parts (answered by [`Message::SelfTestResult`]).
     SelfTest,
+    /// Test-only: the simulated gyroscope reads `gyr_matrix · ideal + gyr_offset` (row-major;
+    /// the identity after boot).
+    SimSetGyrMatrix {
+        gyr_matrix: [f32; 9],
+    },
 }
 
 impl Command {
@@ -492,6 +529,7 @@ impl Command {
             Command::StartLogSession { .. } => START_LOG_SESSION,
             Command::SimSetClockPpm { .. } => SIM_SET_CLOCK_PPM,
             Command::SelfTest => SELF_TEST,
+            Command::SimSetGyrMatrix { .. } => SIM_SET_GYR_MATRIX,
         }
     }
     /// Length of the arguments after the opcode, or `None` for an unknown opcode.
@@ -506,6 +544,7 @@ impl Command {
             SIM_SET_ERROR_MODEL => 108,
             TIME_BEACON => 8,
             START_LOG_SESSION | SIM_SET_CLOCK_PPM => 4,
+            SIM_SET_GYR_MATRIX => 36,
             _ => return None,
         })
     }
@@ -629,9 +668,11 @@ fn read_reply(r: &mut Reader, version: u8, msg_type: u8) -> Reply {
     }
 }
 
+/// Read a block laid out by its format (the caller checked the length with [`block_len`]).
 fn read_calibration(r: &mut Reader) -> Calibration {
+    let format = r.u16();
     Calibration {
-        format: r.u16(),
+        format,
         seq: r.u32(),
         flags: r.u16(),
         acc_x: r.f32s(),
@@ -640,8 +681,14 @@ fn read_calibration(r: &mut Reader) -> Calibration {
         gyr_sigma: r.f32s(),
         mag_mr: r.f32s(),
         mag_mr0: r.f32s(),
+        gyr_m: if format == CAL_FORMAT_GYR_MATRIX { r.f32s() } else { IDENTITY_GYR_M },
         crc: r.u32(),
     }
+}
+
+/// The format field of a block starting at `payload[at..]` (0 when too short to hold one).
+fn block_format(payload: &[u8], at: usize) -> u16 {
+    payload.get(at..at + 2).map_or(0, |b| u16::from_le_bytes([b[0], b[1]]))
 }
 
 impl Message {
@@ -762,6 +809,9 @@ impl Message {
                     Command::SimSetClockPpm { ppm } => {
                         w.f32(*ppm);
                     }
+                    Command::SimSetGyrMatrix { gyr_matrix } => {
+                        w.f32s(gyr_matrix);
+                    }
                     _ => {}
                 }
             }
@@ -794,7 +844,14 @@ impl Message {
     /// here (a wrong one is a valid message that the receiver NACKs or flags).
     pub fn read_payload(version: u8, msg_type: u8, payload: &[u8]) -> Result<Message, PayloadError> {
         use msg_type::*;
-        match payload_len(version, msg_type) {
+        // A block's length follows its format (its first field): CAL_SET is exactly a block of its
+        // format's length, CALIBRATION at least the reply fields and that.
+        let block_at = if has_reply(version, msg_type) { REPLY_LEN } else { 0 };
+        let expected = match msg_type {
+            CAL_SET | CALIBRATION => Some(block_at + block_len(block_format(payload, block_at))),
+            _ => payload_len(version, msg_type),
+        };
+        match expected {
             Some(n) if payload.len() < n || (to_device(msg_type) && payload.len() != n) => {
                 return Err(PayloadError::BadLength)
             }
@@ -885,6 +942,7 @@ impl Message {
                     TIME_BEACON => Command::TimeBeacon { host_t_us: r.u64() },
                     START_LOG_SESSION => Command::StartLogSession { session_id: r.u32() },
                     SIM_SET_CLOCK_PPM => Command::SimSetClockPpm { ppm: r.f32() },
+                    SIM_SET_GYR_MATRIX => Command::SimSetGyrMatrix { gyr_matrix: r.f32s() },
                     SELF_TEST => Command::SelfTest,
                     _ => return Err(PayloadError::UnknownCommand),
                 })
@@ -975,8 +1033,34 @@ mod tests {
         assert!(!c.crc_ok());
         assert!(c.converts_acc() && !c.converts_mag());
         let mut c = Calibration::identity();
-        c.format = 2;
+        c.format = 3;
         c.crc = c.computed_crc();
         assert!(c.crc_ok() && !c.usable(), "a format this crate does not know is not applied");
+    }
+
+    #[test]
+    fn format_2_carries_the_gyroscope_matrix() {
+        let mut c = Calibration::identity();
+        c.format = CAL_FORMAT_GYR_MATRIX;
+        c.gyr_m = [1.03, 0.01, -0.02, 0.0, 0.97, 0.015, 0.02, -0.01, 1.01];
+        c.crc = c.computed_crc();
+        assert!(c.usable());
+        let mut w = Writer::default();
+        Message::CalSet(c).write_payload(2, &mut w);
+        assert_eq!(w.buf.len(), CALIBRATION_FORMAT_2_LEN);
+        assert_eq!(Message::read_payload(2, msg_type::CAL_SET, &w.buf), Ok(Message::CalSet(c)));
+        // Cut to format 1's length, or a format-1 block padded to format 2's: the wrong length.
+        assert_eq!(
+            Message::read_payload(2, msg_type::CAL_SET, &w.buf[..CALIBRATION_LEN]),
+            Err(PayloadError::BadLength)
+        );
+        let mut w1 = Writer::default();
+        Message::CalSet(Calibration::identity()).write_payload(2, &mut w1);
+        assert_eq!(w1.buf.len(), CALIBRATION_LEN);
+        w1.buf.extend([0; 36]);
+        assert_eq!(Message::read_payload(2, msg_type::CAL_SET, &w1.buf), Err(PayloadError::BadLength));
+        // The matrix is covered by the CRC.
+        c.gyr_m[4] = 0.98;
+        assert!(!c.crc_ok());
     }
 }

@@ -27,8 +27,19 @@ pub fn calibration() -> Calibration {
         gyr_sigma: [2.1, 1.9, 2.4],
         mag_mr: [2.4e-4, 1.0e-6, -2.0e-6, 1.0e-6, 2.5e-4, 3.0e-6, -2.0e-6, 3.0e-6, 2.3e-4],
         mag_mr0: [210.5, -95.0, 402.25],
+        gyr_m: IDENTITY_GYR_M,
         crc: 0,
     };
+    c.crc = c.computed_crc();
+    c
+}
+
+/// The example set in format 2: the same, with a gyroscope sensitivity/misalignment matrix
+/// (gains +2 %, −1.5 %, +0.5 %; cross-axis terms ≈ 0.5°).
+pub fn calibration_format_2() -> Calibration {
+    let mut c = calibration();
+    c.format = CAL_FORMAT_GYR_MATRIX;
+    c.gyr_m = [1.02, 0.0087, -0.0052, -0.0061, 0.985, 0.0079, 0.0044, -0.0093, 1.005];
     c.crc = c.computed_crc();
     c
 }
@@ -124,6 +135,10 @@ pub fn all_messages() -> Vec<Message> {
         }),
         Message::Command(Command::SelfTest),
         Message::SelfTestResult(self_test_result()),
+        // Gains +3 %, −2 %, +1 %, cross-axis terms ≈ 0.6°.
+        Message::Command(Command::SimSetGyrMatrix {
+            gyr_matrix: [1.03, 0.01, -0.008, -0.011, 0.98, 0.009, 0.007, -0.01, 1.01],
+        }),
     ]
 }
 

@@ -9,8 +9,9 @@ use crate::calibration::accelerometer::{self, AccelCalibration, AccelQuality, Ac
 use crate::calibration::accelerometer_poses::{self, calibrate_poses, PoseFit, PoseSettings, TARGET_DIRECTIONS};
 use crate::calibration::calibration_set::{
     AccelSection, CalibrationSet, GyroSection, MagSection, SensorInfo, DEVICE_COEFFICIENTS,
+    DEVICE_COEFFICIENTS_FORMAT_1,
 };
-use crate::calibration::gyroscope::{self, GyroCalibration, GyroFit, GyroSettings};
+use crate::calibration::gyroscope::{self, GyroCalibration, GyroFit, GyroSettings, IDENTITY_GAIN};
 use crate::calibration::magnetometer::{self, MagCalibration, MagModel, MagSettings, TargetRadius};
 use crate::calibration::quality::{cell_centre, cells_hit, MagQuality, SPHERE_CELLS};
 use crate::calibration::static_windows::{find_static_windows, Position, StaticSettings, StaticWindow, WindowReport};
@@ -388,11 +389,16 @@ impl CalibrationSetJs {
         ]
     }
     /// The module's calibration block with this set's sections put in (wire order of CAL_SET,
-    /// docs/protocol.md): `current` the 33 coefficients in force, `currentFlags` their flags.
-    /// Returns 34 values: the 33 coefficients, then the flags.
+    /// docs/protocol.md): `current` the coefficients in force (33 of a format-1 block, whose
+    /// gyroscope matrix is the identity, or 42 of a format-2 one), `currentFlags` their flags.
+    /// Returns 43 values: the 42 coefficients of a format-2 block, then the flags.
     #[wasm_bindgen(js_name = deviceBlock)]
     pub fn device_block(&self, current: &[f64], current_flags: u16) -> Result<Vec<f64>, JsError> {
-        let current: [f64; DEVICE_COEFFICIENTS] = coefficients(current, "current")?;
+        let mut padded = current.to_vec();
+        if padded.len() == DEVICE_COEFFICIENTS_FORMAT_1 {
+            padded.extend(IDENTITY_GAIN.as_flattened());
+        }
+        let current: [f64; DEVICE_COEFFICIENTS] = coefficients(&padded, "current")?;
         let (k, flags) = self.set.device_block(&current, current_flags).map_err(|e| JsError::new(&e))?;
         Ok(k.iter().copied().chain([f64::from(flags)]).collect())
     }
@@ -457,6 +463,7 @@ pub fn apply_gyroscope(
         sigma: coefficients(sigma, "sigma")?,
         rad_s_per_raw,
         deadband,
+        gain: IDENTITY_GAIN,
     };
     Ok(apply_all(gyr_raw, |v| c.apply(v)))
 }

@@ -9,7 +9,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::protocol::describe::{describe_message, describe_stats, FieldSink};
 use crate::protocol::frame::PROTOCOL_VERSION;
-use crate::protocol::messages::{Calibration, Command, Message, CAL_FORMAT};
+use crate::protocol::messages::{Calibration, Command, Message, CAL_FORMAT, CAL_FORMAT_GYR_MATRIX, IDENTITY_GYR_M};
 use crate::protocol::{encode, Decoder};
 
 /// Builds a JavaScript object from the described fields (numbers stay numbers: no text).
@@ -104,23 +104,26 @@ pub fn encode_cal_get(seq: u8) -> Vec<u8> {
     encode(&Message::CalGet, seq)
 }
 
-/// Frame a CAL_SET from the 33 coefficients in wire order: accelerometer X (12, row-major
+/// Frame a CAL_SET from the coefficients in wire order: accelerometer X (12, row-major
 /// 4×3) and σ (3, g), gyroscope offset (3) and σ (3) in counts, magnetometer MR (9,
-/// row-major) and MR0 (3) in counts; `flags`: bit 0 accelerometer dead band, bit 1 gyroscope
-/// dead band. The coefficient CRC is computed here.
+/// row-major) and MR0 (3) in counts (33: a format-1 block), then optionally the gyroscope
+/// matrix G (9, row-major; 42 in all: a format-2 block); `flags`: bit 0 accelerometer dead
+/// band, bit 1 gyroscope dead band. The coefficient CRC is computed here.
 #[wasm_bindgen(js_name = encodeCalSet)]
 pub fn encode_cal_set(seq: u8, cal_seq: u32, flags: u16, coefficients: &[f32]) -> Result<Vec<u8>, JsError> {
     Ok(encode(&Message::CalSet(calibration_block(cal_seq, flags, coefficients)?), seq))
 }
 
-/// A format-1 calibration block from the 33 coefficients in wire order, with its CRC.
+/// A calibration block from the coefficients in wire order, with its CRC: 33 give format 1,
+/// 42 (with the gyroscope matrix) format 2.
 pub(crate) fn calibration_block(cal_seq: u32, flags: u16, coefficients: &[f32]) -> Result<Calibration, JsError> {
-    if coefficients.len() != 33 {
-        return Err(JsError::new("encodeCalSet needs 33 coefficients"));
+    if coefficients.len() != 33 && coefficients.len() != 42 {
+        return Err(JsError::new("encodeCalSet needs 33 coefficients (format 1) or 42 (format 2)"));
     }
     let k = coefficients;
+    let format_2 = k.len() == 42;
     let mut c = Calibration {
-        format: CAL_FORMAT,
+        format: if format_2 { CAL_FORMAT_GYR_MATRIX } else { CAL_FORMAT },
         seq: cal_seq,
         flags,
         acc_x: k[0..12].try_into().unwrap(),
@@ -129,6 +132,7 @@ pub(crate) fn calibration_block(cal_seq: u32, flags: u16, coefficients: &[f32]) 
         gyr_sigma: k[18..21].try_into().unwrap(),
         mag_mr: k[21..30].try_into().unwrap(),
         mag_mr0: k[30..33].try_into().unwrap(),
+        gyr_m: if format_2 { k[33..42].try_into().unwrap() } else { IDENTITY_GYR_M },
         crc: 0,
     };
     c.crc = c.computed_crc();

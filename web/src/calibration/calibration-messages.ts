@@ -125,7 +125,7 @@ export interface MagResult {
 }
 
 export interface BlockResult {
-  /** The 33 coefficients in CAL_SET's wire order, and its flags. */
+  /** The 42 coefficients in CAL_SET's wire order (format 2's: G last), and its flags. */
   coefficients: number[];
   flags: number;
   json: string;

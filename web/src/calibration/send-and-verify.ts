@@ -5,7 +5,7 @@
 // without any DOM; each step is reported through `log` as it goes.
 import { LiveRow } from '../live/live-messages';
 import { ask, type ModuleChannel } from '../live/module-channel';
-import { BLOCK_LENGTH, blockDifferences, blockOfMessage } from './device-block';
+import { BLOCK_LENGTH, blockDifferences, blockOfMessage, wireCoefficients } from './device-block';
 
 const STANDARD_GRAVITY_M_S2 = 9.80665;
 /** The SAMPLE flag set when the module applied its calibration. */
@@ -34,7 +34,7 @@ export interface LiveG {
   fromPosesDeg?: number;
 }
 
-/** Send `block` (33 coefficients in wire order, flags) as the successor of calibration `calSeq`;
+/** Send `block` (42 coefficients in wire order, flags; in format 1 while its G is the identity) as the successor of calibration `calSeq`;
  * resolves with the live check, rejects at the first step that fails (NACK, no answer, a block
  * read back that differs, no calibrated samples). `poseDirections`: unit raw readings of the
  * accelerometer fit's poses; the live check then waits for an orientation away from all of them. */
@@ -47,7 +47,13 @@ export async function sendAndVerify(
   poseDirections: number[][] = [],
 ): Promise<LiveG> {
   log('Sending the coefficients (CAL_SET)…');
-  const ack = await ask(channel, { kind: 'cal_set', calSeq, flags: block.flags, coefficients: block.coefficients }, 'cal_ack');
+  const coefficients = wireCoefficients(block.coefficients);
+  log(
+    coefficients.length === BLOCK_LENGTH
+      ? 'The block carries the gyroscope matrix (format 2).'
+      : 'The block is format 1 (no gyroscope matrix fitted).',
+  );
+  const ack = await ask(channel, { kind: 'cal_set', calSeq, flags: block.flags, coefficients }, 'cal_ack');
   log(`The module put them in force (CRC ${Number(ack.crc).toString(16).padStart(8, '0')}).`);
   log('Reading them back (CAL_GET)…');
   const back = await ask(channel, { kind: 'command', name: 'cal_get' }, 'calibration');

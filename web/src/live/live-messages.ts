@@ -3,7 +3,7 @@
 // independently: each port has its own frame boundaries, DEVICE_INFO and calibration.
 
 /** A request to a module: a command without arguments by name ("get_info", "start_stream",
- * "save_calibration", "cal_get", …), or new calibration coefficients (CAL_SET; the 33 values in
+ * "save_calibration", "cal_get", …), or new calibration coefficients (CAL_SET; the 33 values of a format-1 block or the 42 of a format-2 one, in
  * the wire order of docs/protocol.md). */
 export type ModuleRequest =
   | { kind: 'command'; name: string }
