@@ -18,7 +18,7 @@
 
 #define FW_VERSION_MAJOR 0
 #define FW_VERSION_MINOR 2
-#define FW_VERSION_PATCH 1
+#define FW_VERSION_PATCH 2
 #define DEVICE_DEFAULT_RATE_HZ 100u
 #define DEVICE_STATUS_PERIOD_US 1000000u
 /* After the sensor is switched on, the gyroscope's low-pass filter (12.5 Hz, τ ≈ 13 ms) settles:
