@@ -132,6 +132,20 @@ pub fn calibrate_turns(turns: &[Turn]) -> Result<GyroRotationFit, CalibrationErr
     })
 }
 
+/// What G says about the gyroscope, per raw axis: its sensitivity error, % (+3 = it reads 3 %
+/// high), and its misalignment, ° (the angle between the direction the axis responds to and the
+/// accelerometer's axis of the same name). The sensor's response is `K = G⁻¹` (nominal =
+/// K · true): row i of K is what raw axis i measures. `None` when G is singular.
+pub fn axis_errors(gain: &[[f64; 3]; 3]) -> Option<([f64; 3], [f64; 3])> {
+    let k = Matrix3::from_fn(|r, c| gain[r][c]).try_inverse()?;
+    let sensitivity_pct = [0, 1, 2].map(|i| 100.0 * (k.row(i).norm() - 1.0));
+    let misalignment_deg = [0, 1, 2].map(|i| {
+        let row = k.row(i);
+        (row[i] / row.norm()).clamp(-1.0, 1.0).acos().to_degrees()
+    });
+    Some((sensitivity_pct, misalignment_deg))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,6 +167,22 @@ mod tests {
             worst = worst.max(e);
         }
         println!("gyroscope turns, 10 sensors ±3 % / ±1°: worst |G·K·ω − ω| / |ω| = {:.3} %", 100.0 * worst);
+    }
+
+    #[test]
+    fn axis_errors_read_the_sensor_matrix_back() {
+        // A sensor reading 3 % high on x, 2 % low on y, with z tilted 1° towards x.
+        let t = 1f64.to_radians();
+        let k = Matrix3::new(1.03, 0.0, 0.0, 0.0, 0.98, 0.0, t.sin(), 0.0, t.cos());
+        let g = k.try_inverse().unwrap();
+        let (s, m) = axis_errors(&[0, 1, 2].map(|r| [g[(r, 0)], g[(r, 1)], g[(r, 2)]])).unwrap();
+        for (got, want) in s.iter().zip([3.0, -2.0, 0.0]) {
+            assert!((got - want).abs() < 1e-9, "{s:?}");
+        }
+        for (got, want) in m.iter().zip([0.0, 0.0, 1.0]) {
+            assert!((got - want).abs() < 1e-9, "{m:?}");
+        }
+        assert_eq!(axis_errors(&[[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), None);
     }
 
     #[test]

@@ -12,6 +12,7 @@ use crate::calibration::calibration_set::{
     DEVICE_COEFFICIENTS_FORMAT_1,
 };
 use crate::calibration::gyroscope::{self, GyroCalibration, GyroFit, GyroSettings, IDENTITY_GAIN};
+use crate::calibration::gyroscope_rotations::{axis_errors, calibrate_turns, GyroRotationFit, Turn};
 use crate::calibration::magnetometer::{self, MagCalibration, MagModel, MagSettings, TargetRadius};
 use crate::calibration::quality::{cell_centre, cells_hit, MagQuality, SPHERE_CELLS};
 use crate::calibration::static_windows::{find_static_windows, Position, StaticSettings, StaticWindow, WindowReport};
@@ -257,6 +258,100 @@ impl GyroCalibrationJs {
     /// Calibrate samples (3 per sample, raw unit) → rad/s.
     pub fn apply(&self, gyr_raw: &[f64]) -> Vec<f64> {
         apply_all(gyr_raw, |v| self.fit.calibration.apply(v))
+    }
+    /// G, row-major (the identity until `fitGain`).
+    pub fn gain(&self) -> Vec<f64> {
+        self.fit.calibration.gain.as_flattened().to_vec()
+    }
+    /// Fit G from the turns between still poses (gyroscope_rotations.rs) and keep it in this
+    /// calibration. `gyrRaw` the samples of the whole recording (3 each, raw unit), `tS` their
+    /// times; `bounds` 2 per turn: the first sample of the turn and one past its last;
+    /// `gravity` 6 per turn: the calibrated accelerometer's mean at the pose before, then after.
+    /// The offset is this calibration's; no dead band (a slow turn is signal).
+    #[wasm_bindgen(js_name = fitGain)]
+    pub fn fit_gain(
+        &mut self,
+        gyr_raw: &[f64],
+        t_s: &[f64],
+        bounds: &[u32],
+        gravity: &[f64],
+    ) -> Result<GyroGainJs, JsError> {
+        // A failed fit leaves no G from earlier turns behind.
+        self.fit.calibration.gain = IDENTITY_GAIN;
+        let raw = points(gyr_raw)?;
+        let n = bounds.len() / 2;
+        if raw.len() != t_s.len() || bounds.len() != 2 * n || gravity.len() != 6 * n {
+            return Err(JsError::new(&format!(
+                "{} samples, {} times, {} bounds and {} gravity values: need one time per sample, 2 bounds and 6 gravity values per turn",
+                raw.len(),
+                t_s.len(),
+                bounds.len(),
+                gravity.len()
+            )));
+        }
+        let c = &self.fit.calibration;
+        let mut turns = Vec::with_capacity(n);
+        for k in 0..n {
+            let (from, to) = (bounds[2 * k] as usize, bounds[2 * k + 1] as usize);
+            if from == 0 || from >= to || to > raw.len() {
+                return Err(JsError::new(&format!("turn {k}: samples {from}..{to} are not inside the recording")));
+            }
+            let g = &gravity[6 * k..6 * k + 6];
+            turns.push(Turn {
+                gyr_rad_s: raw[from..to]
+                    .iter()
+                    .map(|v| [0, 1, 2].map(|a| (v[a] - c.offset[a]) * c.rad_s_per_raw))
+                    .collect(),
+                // Each sample holds the rate since the one before it.
+                dt_s: (from..to).map(|i| t_s[i] - t_s[i - 1]).collect(),
+                gravity_before: [g[0], g[1], g[2]],
+                gravity_after: [g[3], g[4], g[5]],
+            });
+        }
+        let fit = calibrate_turns(&turns).map_err(js_err)?;
+        let (sensitivity_pct, misalignment_deg) =
+            axis_errors(&fit.gain).ok_or_else(|| JsError::new("the fitted gyroscope matrix is singular"))?;
+        self.fit.calibration.gain = fit.gain;
+        Ok(GyroGainJs { fit, sensitivity_pct, misalignment_deg })
+    }
+}
+
+/// G fitted from the turns between still poses, and what it says per axis.
+#[wasm_bindgen]
+pub struct GyroGainJs {
+    fit: GyroRotationFit,
+    sensitivity_pct: [f64; 3],
+    misalignment_deg: [f64; 3],
+}
+
+#[wasm_bindgen]
+impl GyroGainJs {
+    /// G, row-major.
+    pub fn gain(&self) -> Vec<f64> {
+        self.fit.gain.as_flattened().to_vec()
+    }
+    /// Each raw axis's sensitivity error, % (+3: it reads 3 % high).
+    #[wasm_bindgen(js_name = sensitivityPct)]
+    pub fn sensitivity_pct(&self) -> Vec<f64> {
+        self.sensitivity_pct.to_vec()
+    }
+    /// Each raw axis's misalignment from the accelerometer's axis, °.
+    #[wasm_bindgen(js_name = misalignmentDeg)]
+    pub fn misalignment_deg(&self) -> Vec<f64> {
+        self.misalignment_deg.to_vec()
+    }
+    /// RMS gravity-direction residual over the turns, °, with G = I and with the fit.
+    #[wasm_bindgen(getter, js_name = residualBeforeDeg)]
+    pub fn residual_before_deg(&self) -> f64 {
+        self.fit.residual_before_deg
+    }
+    #[wasm_bindgen(getter, js_name = residualAfterDeg)]
+    pub fn residual_after_deg(&self) -> f64 {
+        self.fit.residual_after_deg
+    }
+    #[wasm_bindgen(getter, js_name = turnsUsed)]
+    pub fn turns_used(&self) -> usize {
+        self.fit.turns_used
     }
 }
 

@@ -3,11 +3,13 @@
 // by itself once the module has rested long enough in an orientation not recorded yet (the worker
 // finds the static windows); the fit runs from the twelfth pose on, again with every new one. The
 // step shows which directions (faces, corners) no pose has come near yet; a 3D hint shows the
-// next one.
+// next one. The gyroscope samples of the whole step are kept too: the turns between the poses
+// give the gyroscope's sensitivity and misalignment G (gyroscope_rotations.rs), fitted with the
+// accelerometer and sent in the same block.
 import { html, nothing } from 'lit-html';
 import { BoardView } from '../shared/board-view';
 import { setHook } from '../shared/test-hooks';
-import type { PoseCoverage, PositionBlock, WindowsResult } from './calibration-messages';
+import type { CalibrationProtocol, PoseCoverage, PositionBlock, WindowsResult } from './calibration-messages';
 import { fmt } from './review-verdict';
 import { RollingSamples } from './rolling-samples';
 import { button, type StepHost, type WizardStep } from './wizard-step';
@@ -19,6 +21,8 @@ export const MIN_POSES = 12;
 /** A rest within this angle of a recorded pose is that pose again, °. */
 const SAME_POSE_DEG = 15;
 const ACC_BUFFER_S = 2.5;
+/** The gyroscope record of the step is kept this long (the turns between all poses), s. */
+const GYR_RECORD_S = 600;
 
 type V3 = [number, number, number];
 const unit = (v: readonly number[]): V3 => {
@@ -55,6 +59,12 @@ export class AccelStep implements WizardStep {
   private coverage?: PoseCoverage;
   private error = '';
   private board?: BoardView;
+  /** Every gyroscope sample of the step (raw counts) and its time, for the turns. */
+  private gyrT: number[] = [];
+  private gyr: number[] = [];
+  /** Each pose's first and last sample time. */
+  private poseTimes: [number, number][] = [];
+  private gainError = '';
 
   constructor(
     private readonly host: StepHost,
@@ -70,6 +80,10 @@ export class AccelStep implements WizardStep {
     this.holdingRecorded = -1;
     this.coverage = undefined;
     this.error = '';
+    this.gyrT = [];
+    this.gyr = [];
+    this.poseTimes = [];
+    this.gainError = '';
   }
 
   enter(): void {
@@ -77,8 +91,15 @@ export class AccelStep implements WizardStep {
     if (!this.coverage) void this.updateCoverage();
   }
 
-  sample(tS: number, acc: Float32Array): void {
+  sample(tS: number, acc: Float32Array, gyr: Float32Array): void {
     this.samples.push(tS, acc[0], acc[1], acc[2]);
+    if (this.gyrT.length && tS <= this.gyrT[this.gyrT.length - 1]) return;
+    this.gyrT.push(tS);
+    this.gyr.push(gyr[0], gyr[1], gyr[2]);
+    if (tS - this.gyrT[0] > GYR_RECORD_S) {
+      this.gyrT.splice(0, 1000);
+      this.gyr.splice(0, 3000);
+    }
   }
 
   async tick(): Promise<void> {
@@ -118,6 +139,7 @@ export class AccelStep implements WizardStep {
       return;
     }
     this.poses.push(block);
+    this.poseTimes.push([block.t[0], block.t[block.t.length - 1]]);
     this.directions.push(d);
     this.holdingRecorded = this.poses.length - 1;
     this.host.note = `Pose ${this.poses.length} recorded.`;
@@ -152,16 +174,57 @@ export class AccelStep implements WizardStep {
     } catch (err) {
       this.error = (err as Error).message;
     }
+    await this.fitGain();
+  }
+
+  /** G from the turns between consecutive poses the accelerometer fit kept (an outlier's turn
+   * joins the next: the rotation from the pose before it to the pose after it). */
+  private async fitGain(): Promise<void> {
+    const s = this.host.session;
+    s.gyroGain = undefined;
+    this.gainError = '';
+    if (!s.accel || !s.gyro) return;
+    const kept = this.poses.map((_, i) => i).filter((i) => !s.accel?.outliers?.includes(i));
+    const index = (t: number) => {
+      // First sample at or after t (the record is in time order).
+      let lo = 0;
+      let hi = this.gyrT.length;
+      while (lo < hi) {
+        const mid = (lo + hi) >> 1;
+        if (this.gyrT[mid] < t) lo = mid + 1;
+        else hi = mid;
+      }
+      return lo;
+    };
+    const turns: CalibrationProtocol['gyro-gain']['request']['turns'] = [];
+    for (let k = 1; k < kept.length; k++) {
+      const [a, b] = [kept[k - 1], kept[k]];
+      const from = Math.max(1, index(this.poseTimes[a][1]));
+      const to = index(this.poseTimes[b][0]) + 1;
+      if (to - from < 2 || to > this.gyrT.length) continue;
+      turns.push({ from, to, accBefore: meanOf(this.poses[a].acc), accAfter: meanOf(this.poses[b].acc) });
+    }
+    try {
+      s.gyroGain = await this.host.worker.request('gyro-gain', {
+        t: Float64Array.from(this.gyrT),
+        gyr: Float64Array.from(this.gyr),
+        turns,
+      });
+    } catch (err) {
+      this.gainError = `Gyroscope sensitivity not fitted: ${(err as Error).message}`;
+    }
   }
 
   skip(): void {
     this.host.session.accel = undefined;
+    this.host.session.gyroGain = undefined;
   }
 
   act(verb: string, arg: string): boolean {
     if (verb !== 'remove-pose') return false;
     const i = Number(arg);
     this.poses.splice(i, 1);
+    this.poseTimes.splice(i, 1);
     this.directions.splice(i, 1);
     this.holdingRecorded = -1;
     this.host.session.accel = undefined;
@@ -170,6 +233,17 @@ export class AccelStep implements WizardStep {
       .then(() => this.fitIfEnough())
       .then(() => this.host.render());
     return true;
+  }
+
+  /** G from the turns: each gyroscope axis's sensitivity error and misalignment. */
+  private gainView() {
+    const g = this.host.session.gyroGain;
+    setHook('calGyroGain', g ? g.sensitivityPct.map((v) => v.toFixed(3)).join(' ') : '');
+    if (!g) return this.gainError ? html`<p class="warning" data-role="gyro-gain">${this.gainError}</p>` : nothing;
+    return html`<p>Gyroscope, from the ${g.turns} turns between the poses: gravity's direction after each turn is predicted within ${fmt(g.residualAfterDeg, 2)}° rms (${fmt(g.residualBeforeDeg, 2)}° with the nominal sensitivity).</p>
+      <table class="coefficients" data-role="gyro-gain"><tr><th></th><th>x</th><th>y</th><th>z</th></tr>
+      <tr><th>sensitivity error, %</th>${g.sensitivityPct.map((v) => html`<td>${fmt(v, 2)}</td>`)}</tr>
+      <tr><th>misalignment, °</th>${g.misalignmentDeg.map((v) => html`<td>${fmt(v, 2)}</td>`)}</tr></table>`;
   }
 
   view() {
@@ -192,6 +266,7 @@ export class AccelStep implements WizardStep {
             ? html`<p data-role="accel-result">Fitted from ${a.windowsUsed} poses: residual ${fmt(a.residualRmsMg, 2)} mg rms; |g| error at the poses ${fmt(a.gErrorBeforePct, 2)} % before, ${fmt(a.gErrorAfterPct, 3)} % after; <strong>worst over all directions ${fmt(a.worstPct, 3)} %</strong>.</p>${a.warnings.map((w) => html`<p class="warning">${w}</p>`)}`
             : nothing
         }
+        ${this.gainView()}
         ${this.error ? html`<p class="error" data-role="guidance">${this.error}</p>` : nothing}
         <p>${button('skip', 'Skip (keep the module’s)')} ${button('next', 'Next', !a)}</p>`;
   }

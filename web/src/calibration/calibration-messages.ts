@@ -22,6 +22,15 @@ export interface PositionBlock {
 export interface CalibrationProtocol {
   /** Gyroscope offset and σ from samples at rest. */
   gyro: { request: { gyr: Float64Array; scales: CountScales }; answer: GyroResult };
+  /** The gyroscope's sensitivity/misalignment matrix G from the turns between the still poses
+   * (kept with the gyroscope's offset fit, so the block carries it): the raw gyroscope samples
+   * of the whole step and their times, and for each turn its sample range and the raw
+   * accelerometer means of the poses before and after (the worker calibrates them with the
+   * accelerometer fit). Needs the gyroscope offset and the accelerometer fit first. */
+  'gyro-gain': {
+    request: { t: Float64Array; gyr: Float64Array; turns: { from: number; to: number; accBefore: number[]; accAfter: number[] }[] };
+    answer: GyroGainResult;
+  };
   /** Static windows of a stretch of accelerometer samples, and their positions. */
   windows: { request: { t: Float64Array; acc: Float64Array; scales: CountScales }; answer: WindowsResult };
   /** The accelerometer fit over the captured blocks: the norm fit over still poses (12 or more),
@@ -56,6 +65,18 @@ export interface GyroResult {
   offset: number[];
   sigma: number[];
   driftRadS: number;
+}
+
+export interface GyroGainResult {
+  /** G, row-major. */
+  gain: number[];
+  /** Each raw axis's sensitivity error, %, and misalignment from the accelerometer's axis, °. */
+  sensitivityPct: number[];
+  misalignmentDeg: number[];
+  /** RMS gravity-direction residual over the turns, °: nominal gains, and with G. */
+  residualBeforeDeg: number;
+  residualAfterDeg: number;
+  turns: number;
 }
 
 export interface WindowsResult {

@@ -27,6 +27,7 @@ import type {
   BlockResult,
   CalibrationProtocol,
   CountScales,
+  GyroGainResult,
   GyroResult,
   LogResult,
   MagResult,
@@ -53,6 +54,28 @@ function gyro(gyr: Float64Array, scales: CountScales): GyroResult {
   const fit = calibrateGyroscope(gyr, scales.radSPerRaw, true);
   gyroFit = replace(gyroFit, fit);
   return { offset: Array.from(fit.offset()), sigma: Array.from(fit.sigma()), driftRadS: fit.driftRadS };
+}
+
+/** G from the turns between the still poses: the gravity directions are the accelerometer fit's
+ * calibrated pose means, the rates the offset fit's. */
+function gyroGain(t: Float64Array, gyr: Float64Array, turns: CalibrationProtocol['gyro-gain']['request']['turns']): GyroGainResult {
+  if (!gyroFit) throw new Error('the gyroscope offset is not measured (step 1), so its sensitivity cannot be fitted');
+  if (!accelFit) throw new Error('the accelerometer is not calibrated yet, so the gravity directions are not known');
+  const a = accelFit;
+  const gravity = turns.flatMap((k) => [...a.apply(Float64Array.from(k.accBefore)), ...a.apply(Float64Array.from(k.accAfter))]);
+  const fit = gyroFit.fitGain(gyr, t, Uint32Array.from(turns.flatMap((k) => [k.from, k.to])), Float64Array.from(gravity));
+  try {
+    return {
+      gain: Array.from(fit.gain()),
+      sensitivityPct: Array.from(fit.sensitivityPct()),
+      misalignmentDeg: Array.from(fit.misalignmentDeg()),
+      residualBeforeDeg: fit.residualBeforeDeg,
+      residualAfterDeg: fit.residualAfterDeg,
+      turns: fit.turnsUsed,
+    };
+  } finally {
+    fit.free();
+  }
 }
 
 function windows(t: Float64Array, acc: Float64Array, scales: CountScales): WindowsResult {
@@ -338,6 +361,7 @@ const forget = (sensor: 'gyro' | 'accel' | 'mag') => {
 serveRequests<CalibrationProtocol>(
   {
     gyro: (r) => gyro(r.gyr, r.scales),
+    'gyro-gain': (r) => gyroGain(r.t, r.gyr, r.turns),
     windows: (r) => windows(r.t, r.acc, r.scales),
     accel: (r) => {
       try {

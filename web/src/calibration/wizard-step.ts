@@ -7,6 +7,7 @@ import type {
   BlockResult,
   CalibrationProtocol,
   CountScales,
+  GyroGainResult,
   GyroResult,
   MagResult,
   SensorRanges,
@@ -36,6 +37,8 @@ export class WizardSession {
   /** How it was made: "wizard", "log FILE", "import FILE", "history …". */
   origin = 'wizard';
   gyro?: GyroResult;
+  /** The gyroscope's G from the turns between the accelerometer's still poses. */
+  gyroGain?: GyroGainResult;
   accel?: AccelResult;
   mag?: MagResult;
   /** The calibration under review: the module's block and the calibration set. */

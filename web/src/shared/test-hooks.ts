@@ -49,6 +49,8 @@ export interface PageHooks {
   calStep: 'idle' | 'gyro' | 'accel' | 'mag' | 'review' | 'send';
   /** Accelerometer still poses recorded. */
   calPoses: number;
+  /** The gyroscope sensitivity errors fitted from the turns, % per axis (space-separated). */
+  calGyroGain: string;
   /** The magnetometer fit passes every figure. */
   calMagPass: boolean;
   /** Sent, read back, saved and checked; or not. */
