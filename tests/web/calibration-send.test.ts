@@ -40,7 +40,7 @@ describe('sendAndVerify', () => {
     expect(g.mean).toBeCloseTo(1, 5);
     expect(g.sigma).toBeLessThan(1e-6);
     expect(lines[0]).toBe('Sending the coefficients (CAL_SET)…');
-    expect(lines).toContain('Read back: all 33 coefficients and the flags are exactly the ones sent.');
+    expect(lines).toContain('Read back: all 42 coefficients and the flags are exactly the ones sent.');
     expect(lines).toContain('Saved: the module uses this calibration after a restart too.');
     expect(lines.at(-1)).toMatch(/^The live stream is calibrated: \|a\| = 1\.0000 g \(σ 0\.0000 g over 20 samples\)\.$/);
   });
@@ -122,7 +122,7 @@ describe('sendAndVerify through the live stack', () => {
       const sent = module.requests.filter((m) => m.type === 'cal_set' || m.type === 'cal_get' || m.command === 'save_calibration');
       expect(sent.map((m) => m.command ?? m.type).slice(-3)).toEqual(['cal_set', 'cal_get', 'save_calibration']);
       expect(sent.at(-3)).toMatchObject({ cal_seq: 4, flags: 3, crc_ok: true });
-      expect(lines).toContain('Read back: all 33 coefficients and the flags are exactly the ones sent.');
+      expect(lines).toContain('Read back: all 42 coefficients and the flags are exactly the ones sent.');
       expect(Number.isFinite(g.mean)).toBe(true);
     } finally {
       module.stop();

@@ -51,8 +51,10 @@ function calibratedSampleFrames(): Uint8Array[] {
   return calibratedSamples;
 }
 
-/** The fields of a calibration block in wire order (docs/protocol.md, CAL_SET and CALIBRATION). */
+/** The fields of a calibration block in wire order (docs/protocol.md, CAL_SET and CALIBRATION);
+ * format 2 adds the gyroscope matrix `gyr_m` after them. */
 const BLOCK_FIELDS = ['acc_x', 'acc_sigma_g', 'gyr_offset', 'gyr_sigma', 'mag_mr', 'mag_mr0'];
+const FORMAT_2_FIELDS = [...BLOCK_FIELDS, 'gyr_m'];
 const TYPE_CALIBRATION = 0x22;
 const TYPE_CAL_ACK = 0x23;
 
@@ -116,7 +118,7 @@ export interface FakeModuleOptions {
 export class FakeModule {
   streaming = false;
   readonly requests: Record<string, unknown>[] = [];
-  /** The CALIBRATION payload in force after a CAL_SET (144 bytes); the demo's before. */
+  /** The CALIBRATION payload in force after a CAL_SET (144 bytes in format 1, 180 in format 2); the demo's before. */
   calibration?: Uint8Array;
   private readonly decoder = new fusion.ProtocolDecoder();
   private seq = 0;
@@ -138,20 +140,21 @@ export class FakeModule {
   /** CAL_SET: the block is put in force (as the firmware does after checking it) and CAL_ACK
    * answers with its sequence number and CRC; CALIBRATION then carries it. */
   private calSet(m: Record<string, unknown>): void {
-    const payload = new Uint8Array(144);
+    const format2 = Number(m.format) === 2;
+    const payload = new Uint8Array(format2 ? 180 : 144);
     const view = new DataView(payload.buffer);
     view.setUint16(0, Number(m.format), true);
     view.setUint32(2, Number(m.cal_seq), true);
     view.setUint16(6, Number(m.flags), true);
     let at = 8;
-    for (const field of BLOCK_FIELDS) {
+    for (const field of format2 ? FORMAT_2_FIELDS : BLOCK_FIELDS) {
       for (const v of m[field] as number[]) {
         view.setFloat32(at, v, true);
         at += 4;
       }
     }
-    const crc = crc32(payload.subarray(0, 140));
-    view.setUint32(140, crc, true);
+    const crc = crc32(payload.subarray(0, payload.length - 4));
+    view.setUint32(payload.length - 4, crc, true);
     this.calibration = payload;
     const ack = new Uint8Array(8);
     new DataView(ack.buffer).setUint32(0, Number(m.cal_seq), true);
