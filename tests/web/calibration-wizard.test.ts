@@ -40,7 +40,9 @@ describe('device block', () => {
 
   it('is read from a CALIBRATION message in wire order', () => {
     const b = blockOfMessage(message);
-    expect(b.coefficients).toHaveLength(33);
+    // A format-1 message reads as a format-2 block whose gyroscope matrix G is the identity.
+    expect(b.coefficients).toHaveLength(42);
+    expect(b.coefficients.slice(33)).toEqual([1, 0, 0, 0, 1, 0, 0, 0, 1]);
     expect(b.coefficients.slice(9, 12)).toEqual([0.1, 0.2, 0.3]);
     expect(b.coefficients.slice(15, 18)).toEqual([12, -3, 4]);
     expect(Number.isNaN(b.coefficients[31])).toBe(true);
