@@ -1,5 +1,6 @@
 // The Calibrate tab: the calibration wizard. Five steps, one file each — the gyroscope at rest
-// (gyro-step.ts), the accelerometer's six positions (accel-step.ts), the magnetometer turned
+// (gyro-step.ts), the accelerometer's still poses and the gyroscope's turns between them
+// (accel-step.ts), the magnetometer turned
 // through all directions (mag-step.ts), a review (review-step.ts, its verdict review-verdict.ts),
 // and the coefficients sent to the module, read back, compared and saved to its flash
 // (send-step.ts, send-and-verify.ts). Fits run in the calibration worker (wasm-fusion); this class
@@ -49,7 +50,7 @@ function frame() {
 const IDLE: WizardStep = {
   id: 'idle',
   view: () =>
-    html`<p>The wizard measures the gyroscope offset, calibrates the accelerometer on the module's six faces and the magnetometer from turns in all directions, then stores the result on the module.</p>`,
+    html`<p>The wizard measures the gyroscope offset, calibrates the accelerometer from at least 12 still poses in any orientation (and the gyroscope's sensitivity from the turns between them) and the magnetometer from turns in all directions, then stores the result on the module.</p>`,
 };
 
 export class CalibrationWizard implements Tab, StepHost {
