@@ -8,9 +8,11 @@
 use libfuzzer_sys::fuzz_target;
 use wasm_fusion::log::recording::{open, RecordingReader};
 use wasm_fusion::protocol::encoder::encode_raw_into;
+use wasm_fusion::protocol::messages::{block_len, CALIBRATION_LEN, REPLY_LEN};
 
 /// (version, type, payload length) of the frames a log holds: SAMPLE, STATUS, DEVICE_INFO,
-/// LOG_START, CALIBRATION, in version 2 and in version 1 (old cards).
+/// LOG_START, CALIBRATION, in version 2 and in version 1 (old cards). A CALIBRATION is longer
+/// when its block's format (its first field) carries more (format 2: the gyroscope matrix).
 const FRAMES: [(u8, u8, usize); 10] = [
     (2, 0x01, 47),
     (2, 0x02, 29),
@@ -34,15 +36,20 @@ fuzz_target!(|data: &[u8]| {
         let (sel, seq) = (script[0], script[1]);
         script = &script[2..];
         let (version, ty, len) = FRAMES[usize::from(sel & 0x7f) % FRAMES.len()];
-        let payload: Vec<u8> = if sel & 0x80 != 0 && last_payload.len() == len {
-            last_payload.clone()
-        } else {
-            let take = len.min(script.len());
-            let mut p = script[..take].to_vec();
-            script = &script[take..];
-            p.resize(len, 0);
+        let mut take = |n: usize| {
+            let k = n.min(script.len());
+            let mut p = script[..k].to_vec();
+            script = &script[k..];
+            p.resize(n, 0);
             p
         };
+        let mut payload: Vec<u8> =
+            if sel & 0x80 != 0 && last_payload.len() == len { last_payload.clone() } else { take(len) };
+        if ty == 0x22 {
+            let at = if version >= 2 { REPLY_LEN } else { 0 };
+            let format = u16::from_le_bytes([payload[at], payload[at + 1]]);
+            payload.extend(take(block_len(format) - CALIBRATION_LEN));
+        }
         encode_raw_into(version, ty, seq, &payload, &mut file);
         last_payload = payload;
     }
