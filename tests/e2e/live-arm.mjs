@@ -36,23 +36,7 @@ export const ARM_POSES = MOUNTING_DEG.map((deg) => qmul(quatFromAxisAngle([0, 0,
 /** A simulator command, repeated until the module ACKs it (right after QEMU starts, the firmware
  * may still be booting and miss it). */
 export async function simCommandAcked(url, opcode, args) {
-  const ws = new WebSocket(url);
-  await new Promise((resolve, reject) => ws.once('open', resolve).once('error', reject));
-  const decoder = new fusion.ProtocolDecoder();
-  const acked = new Set();
-  ws.on('message', (data) => {
-    for (const m of decoder.push(new Uint8Array(data))) if (m.type === 'ack') acked.add(Number(m.req_seq));
-  });
-  try {
-    for (let seq = 10; ; seq++) {
-      if (seq > 40) throw new Error(`the module at ${url} did not acknowledge command 0x${opcode.toString(16)}`);
-      ws.send(Buffer.from([0, ...fusion.encodeCommand(seq, opcode, args)]));
-      await new Promise((r) => setTimeout(r, 300));
-      if (acked.has(seq)) return;
-    }
-  } finally {
-    ws.close();
-  }
+  await simCommandTogether([url], opcode, args);
 }
 
 /** Several modules' simulator command at once, over sockets opened first, so that they start
@@ -79,7 +63,8 @@ export async function simCommandTogether(urls, opcode, args) {
       await new Promise((r) => setTimeout(r, 300));
       if (sockets.every(({ acked }) => acked.has(seq))) return sentMs;
     }
-    throw new Error(`the modules at ${urls.join(', ')} did not all acknowledge command 0x${opcode.toString(16)}`);
+    const who = urls.length === 1 ? `the module at ${urls[0]} did not` : `the modules at ${urls.join(', ')} did not all`;
+    throw new Error(`${who} acknowledge command 0x${opcode.toString(16)}`);
   } finally {
     for (const { ws } of sockets) ws.close();
   }
