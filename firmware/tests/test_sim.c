@@ -1,7 +1,7 @@
 /* The simulated sensor's motion and error model (sim/sim_motion.c, sim/lsm9ds0_sim.c): the six
  * positions of the paper held by a pose, raw = M · ideal + offset through the real driver, the
- * noise level, the body rate of every profile against the derivative of its orientation, and
- * the tumble's coverage of the sphere. */
+ * noise level, the body rate of every profile against the derivative of its orientation, the
+ * tumble's coverage of the sphere, and turns between poses (SIM_TURN). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -280,6 +280,62 @@ static void test_gyro_is_the_derivative_of_the_orientation(void **state) {
     }
 }
 
+/* SIM_TURN: a pose set turns the module there at the rate (sin² profile), the gyroscope reading
+ * the body rate about the turn's fixed axis, then holds it; a pose set mid-turn turns on from
+ * where the module is (no jump). */
+static void test_turn_reaches_the_pose_at_the_rate(void **state) {
+    (void)state;
+    const float from[4] = {0.9238795f, 0.3826834f, 0, 0}; /* 45° about x */
+    const float to[4] = {H, 0, -H, 0};                    /* X up */
+    sim_motion_config_t m = {0};
+    sim_motion_set_pose(&m, from, 0);
+    sim_motion_start(&m, SIM_TURN, 90.0f, 0);
+    sim_motion_set_pose(&m, to, 0);
+    /* The body rotation from → to: conj(from) ⊗ to, its angle and axis. */
+    const double fc[4] = {from[0], -from[1], -from[2], -from[3]}, td[4] = {to[0], to[1], to[2], to[3]};
+    double rel[4];
+    qmul_d(fc, td, rel);
+    const double s = sqrt(rel[1] * rel[1] + rel[2] * rel[2] + rel[3] * rel[3]);
+    const double angle_deg_true = 2 * atan2(s, rel[0]) / DEG, duration_s = 2 * angle_deg_true / 90.0;
+    assert_true(fabs(sim_turn_duration_s((float)(angle_deg_true * DEG), 90.0f) - duration_s) < 1e-5);
+    double peak = 0, off_axis = 0;
+    sim_reading_t r;
+    for (int i = 0; i <= 1000; i++) {
+        sim_motion_at(&m, (uint64_t)llround(i * duration_s * 1e3), &r); /* 1000 steps over the turn */
+        const double w = sqrt(r.gyr_dps[0] * r.gyr_dps[0] + r.gyr_dps[1] * r.gyr_dps[1] + r.gyr_dps[2] * r.gyr_dps[2]);
+        peak = fmax(peak, w);
+        for (int k = 0; k < 3; k++) off_axis = fmax(off_axis, fabs(r.gyr_dps[k] - w * rel[k + 1] / s));
+    }
+    printf("turn of %.2f° at 90 °/s peak: %.3f s, peak rate %.3f °/s, off the turn's axis %.2g °/s\n", angle_deg_true,
+           duration_s, peak, off_axis);
+    assert_true(fabs(peak - 90.0) < 0.01);
+    assert_true(off_axis < 1e-3);
+    sim_motion_at(&m, (uint64_t)llround(duration_s * 1e6) + 1000, &r);
+    assert_true(angle_deg((const double[]){to[0], to[1], to[2], to[3]}, r.quat_wxyz) < 1e-4);
+    for (int k = 0; k < 3; k++) assert_true(r.gyr_dps[k] == 0.0f);
+    /* The gyroscope integrates to the orientation: a turn, a held pose, a turn started mid-turn. */
+    const double err = integrated_rate_error_deg(&m, 3.0);
+    printf("turn: integrated gyroscope within %.4f° of the orientation over 3 s\n", err);
+    assert_true(err < 0.005);
+    sim_motion_config_t mid = m;
+    sim_reading_t before, after;
+    const uint64_t half_us = (uint64_t)llround(duration_s / 2 * 1e6);
+    sim_motion_at(&mid, half_us, &before);
+    sim_motion_set_pose(&mid, six[1].q, half_us);
+    sim_motion_at(&mid, half_us, &after);
+    const double b4[4] = {before.quat_wxyz[0], before.quat_wxyz[1], before.quat_wxyz[2], before.quat_wxyz[3]};
+    assert_true(angle_deg(b4, after.quat_wxyz) < 1e-4);
+    assert_true(mid.profile == SIM_TURN && mid.turn_rad > 0);
+    /* Leaving SIM_TURN mid-turn holds the orientation reached; a pose then jumps again. */
+    sim_motion_start(&mid, SIM_STILL, 0, half_us + 1000);
+    sim_motion_at(&mid, half_us + 2000000, &after);
+    assert_true(mid.turn_rad == 0.0f && mid.posed);
+    for (int k = 0; k < 3; k++) assert_true(after.gyr_dps[k] == 0.0f);
+    sim_motion_set_pose(&mid, to, half_us + 3000000);
+    sim_motion_at(&mid, half_us + 3000000, &after);
+    assert_true(angle_deg((const double[]){to[0], to[1], to[2], to[3]}, after.quat_wxyz) < 1e-4);
+}
+
 /* One of 100 equal-area cells: 10 bands of equal height in z × 10 sectors of longitude. */
 static int cell_of(const float v[3]) {
     const double n = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
@@ -324,6 +380,7 @@ int main(void) {
         cmocka_unit_test(test_noise_is_the_chips_size),
         cmocka_unit_test(test_gyro_is_the_derivative_of_the_orientation),
         cmocka_unit_test(test_tumble_covers_the_sphere),
+        cmocka_unit_test(test_turn_reaches_the_pose_at_the_rate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -70,7 +70,7 @@ export function receiveFromDevice(url: string, ms: number): Promise<Uint8Array>;
 /** Opcodes of the test-only commands (simulated-sensor build only). */
 export const SIM_OPCODE: { readonly setMotion: 0x80; readonly setPose: 0x82; readonly setErrorModel: 0x83; readonly setClockPpm: 0x84 };
 /** sim_set_motion profiles. */
-export const SIM_PROFILE: { readonly still: 0; readonly spinZ: 1; readonly rockX: 2; readonly tumble: 3 };
+export const SIM_PROFILE: { readonly still: 0; readonly spinZ: 1; readonly rockX: 2; readonly tumble: 3; readonly turn: 4 };
 export type SimProfile = keyof typeof SIM_PROFILE | number;
 export type Vec3 = readonly [number, number, number] | readonly number[];
 /** 3×3, row-major: 9 numbers. */

@@ -367,7 +367,7 @@ export async function receiveFromDevice(url, ms) {
 // for `fusion.encodeCommand(seq, opcode, args)`.
 
 export const SIM_OPCODE = { setMotion: 0x80, setPose: 0x82, setErrorModel: 0x83, setClockPpm: 0x84 };
-export const SIM_PROFILE = { still: 0, spinZ: 1, rockX: 2, tumble: 3 };
+export const SIM_PROFILE = { still: 0, spinZ: 1, rockX: 2, tumble: 3, turn: 4 };
 
 const IDENTITY3 = [1, 0, 0, 0, 1, 0, 0, 0, 1];
 

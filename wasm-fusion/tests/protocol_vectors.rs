@@ -968,6 +968,16 @@ fn device_cases() -> BTreeMap<String, Value> {
                 cmd(Command::StartLog, 53),
                 vec![nack(53, COMMAND, START_LOG, nack_reason::SD_ERROR)],
             )
+            .send(
+                "sim_set_motion turn (profile 4, later poses turn there) at 180 °/s: ACK",
+                cmd(Command::SimSetMotion { profile: sim_motion::TURN, rate_dps: 180.0 }, 54),
+                vec![ack(54, SIM_SET_MOTION)],
+            )
+            .send(
+                "sim_set_motion profile 5, past the last one (turn): NACK bad_argument",
+                cmd(Command::SimSetMotion { profile: sim_motion::TURN + 1, rate_dps: 10.0 }, 55),
+                vec![nack(55, COMMAND, SIM_SET_MOTION, nack_reason::BAD_ARGUMENT)],
+            )
             .done("CRC-valid requests the device cannot act on: one NACK each, naming the request and why"),
     );
 

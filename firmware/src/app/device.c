@@ -228,14 +228,12 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
 #if FW_SIMULATED
     /* Test-only commands: compiled into the simulated-sensor builds only. */
     case OP_SIM_SET_MOTION:
-        if (c->arg.sim_motion.profile > SIM_TUMBLE || !isfinite(c->arg.sim_motion.rate_dps) ||
+        if (c->arg.sim_motion.profile > SIM_TURN || !isfinite(c->arg.sim_motion.rate_dps) ||
             fabsf(c->arg.sim_motion.rate_dps) > 2000.0f) {
             nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);
             return;
         }
-        d->sim->motion.profile = c->arg.sim_motion.profile;
-        d->sim->motion.rate_dps = c->arg.sim_motion.rate_dps;
-        d->sim->motion.t0_us = now_us; /* from the pose in force */
+        sim_motion_start(&d->sim->motion, c->arg.sim_motion.profile, c->arg.sim_motion.rate_dps, now_us);
         break;
     case OP_SIM_SET_POSE:
         if (!sim_pose_ok(c->arg.sim_pose.quat_wxyz)) {

@@ -89,6 +89,25 @@ static void tumble(const float pose[4], float rate_dps, float t_s, float q[4], f
     rotate(g, w_inner, false, gyr_dps);
 }
 
+float sim_turn_duration_s(float angle_rad, float rate_dps) {
+    return rate_dps != 0.0f ? 2.0f * angle_rad / (fabsf(rate_dps) * DEG_TO_RAD) : 0.0f;
+}
+
+/* A turn t_s into it: the orientation and body rate of the sin² rate profile (sim_motion.h).
+ * Angle φ(t) = ω_peak (t/2 − T/(4π) sin(2π t/T)), rate φ'(t) = ω_peak sin²(π t/T). Returns false
+ * once the turn is over. */
+static bool turn_at(const sim_motion_config_t *m, float t_s, float q[4], float gyr_dps[3]) {
+    const float peak_dps = fabsf(m->rate_dps), duration_s = sim_turn_duration_s(m->turn_rad, m->rate_dps);
+    if (m->turn_rad <= 0.0f || t_s >= duration_s) return false;
+    const float x = PI_F * t_s / duration_s, s = sinf(x);
+    const float angle = peak_dps * DEG_TO_RAD * (t_s / 2 - duration_s / (4 * PI_F) * sinf(2 * x));
+    float rel[4];
+    axis_angle(m->turn_axis[0], m->turn_axis[1], m->turn_axis[2], angle, rel);
+    qmul(m->turn_from_wxyz, rel, q);
+    for (int k = 0; k < 3; k++) gyr_dps[k] = peak_dps * s * s * m->turn_axis[k];
+    return true;
+}
+
 void sim_motion_at(const sim_motion_config_t *m, uint64_t t_us, sim_reading_t *out) {
     /* Time since the profile started, wrapped at 1000 s to keep float angles precise. */
     const uint64_t dt_us = t_us > m->t0_us ? t_us - m->t0_us : 0;
@@ -102,6 +121,8 @@ void sim_motion_at(const sim_motion_config_t *m, uint64_t t_us, sim_reading_t *o
     for (int k = 0; k < 3; k++) out->gyr_dps[k] = 0.0f;
     if (m->profile == SIM_TUMBLE) {
         tumble(q0, m->rate_dps, t_s, out->quat_wxyz, out->gyr_dps);
+    } else if (m->profile == SIM_TURN && turn_at(m, t_s, out->quat_wxyz, out->gyr_dps)) {
+        /* turning; once over, it holds the pose (below) */
     } else {
         if (m->profile == SIM_SPIN_Z) {
             axis_angle(0, 0, 1, fmodf(m->rate_dps * t_s, 360.0f) * DEG_TO_RAD, rel);
@@ -127,11 +148,45 @@ bool sim_pose_ok(const float q[4]) {
     return n2 >= 0.99f * 0.99f && n2 <= 1.01f * 1.01f;
 }
 
+/* Hold the orientation the module has now as the pose. */
+static void hold_current(sim_motion_config_t *m, uint64_t now_us) {
+    sim_reading_t r;
+    sim_motion_at(m, now_us, &r);
+    for (int k = 0; k < 4; k++) m->pose_wxyz[k] = r.quat_wxyz[k];
+    m->posed = true;
+    m->turn_rad = 0.0f;
+}
+
 void sim_motion_set_pose(sim_motion_config_t *m, const float q[4], uint64_t now_us) {
     const float n = sqrtf(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    for (int k = 0; k < 4; k++) m->pose_wxyz[k] = q[k] / n;
+    float to[4];
+    for (int k = 0; k < 4; k++) to[k] = q[k] / n;
+    if (m->profile == SIM_TURN && m->rate_dps != 0.0f) {
+        hold_current(m, now_us); /* the turn starts where the module is, mid-turn or not */
+        const float *from = m->pose_wxyz;
+        const float from_conj[4] = {from[0], -from[1], -from[2], -from[3]};
+        float rel[4];
+        qmul(from_conj, to, rel); /* body-frame rotation from → to */
+        if (rel[0] < 0)
+            for (int k = 0; k < 4; k++) rel[k] = -rel[k]; /* the shorter way round */
+        const float s = sqrtf(rel[1] * rel[1] + rel[2] * rel[2] + rel[3] * rel[3]);
+        for (int k = 0; k < 4; k++) m->turn_from_wxyz[k] = from[k];
+        m->turn_rad = s > 1e-6f ? 2.0f * atan2f(s, rel[0]) : 0.0f;
+        for (int k = 0; k < 3; k++) m->turn_axis[k] = s > 1e-6f ? rel[k + 1] / s : 0.0f;
+    } else {
+        m->profile = SIM_STILL;
+        m->rate_dps = 0.0f;
+        m->turn_rad = 0.0f;
+    }
+    for (int k = 0; k < 4; k++) m->pose_wxyz[k] = to[k];
     m->posed = true;
-    m->profile = SIM_STILL;
-    m->rate_dps = 0.0f;
     m->t0_us = now_us;
+}
+
+void sim_motion_start(sim_motion_config_t *m, uint8_t profile, float rate_dps, uint64_t now_us) {
+    if (m->profile == SIM_TURN) hold_current(m, now_us);
+    m->profile = profile;
+    m->rate_dps = rate_dps;
+    m->turn_rad = 0.0f;
+    m->t0_us = now_us; /* from the pose in force */
 }

@@ -2,7 +2,13 @@
  * orientation history. Earth frame NWU; field B = (0.22, 0, −0.40) gauss (inclination ≈ 61°).
  *
  * Every profile starts, at t0_us, from the pose: the one set by sim_set_pose, or the default
- * base orientation (roll 10°, pitch −5°, yaw 30°: no axis trivially aligned) while none is set. */
+ * base orientation (roll 10°, pitch −5°, yaw 30°: no axis trivially aligned) while none is set.
+ *
+ * Turns (profile SIM_TURN): while it is in force, each sim_set_pose turns the module from its
+ * current orientation to the new pose about a fixed body axis (the shortest rotation, angle θ),
+ * as a hand does: the rate rises and falls as |rate_dps| · sin²(π t / T), T = 2θ / |rate_dps|,
+ * so the rate is continuous and the gyroscope reads the true body rate throughout; then it holds
+ * the pose. A pose set during a turn starts the next turn from where the module is. */
 #ifndef SIM_SIM_MOTION_H
 #define SIM_SIM_MOTION_H
 
@@ -18,6 +24,10 @@ typedef struct {
     uint64_t t0_us;     /* when the profile started */
     bool posed;         /* pose_wxyz is set (zero-initialised config = the default base) */
     float pose_wxyz[4]; /* unit quaternion, sensor-to-NWU */
+    /* SIM_TURN: the turn in progress towards pose_wxyz (turn_rad 0: none, holding the pose). */
+    float turn_from_wxyz[4]; /* the orientation the turn started from */
+    float turn_axis[3];      /* unit body axis of the turn */
+    float turn_rad;          /* its angle, 0..π */
 } sim_motion_config_t;
 
 typedef struct {
@@ -31,7 +41,13 @@ void sim_motion_at(const sim_motion_config_t *m, uint64_t t_us, sim_reading_t *o
 
 /* A pose argument: finite, with |q| within 1 % of 1. */
 bool sim_pose_ok(const float quat_wxyz[4]);
-/* Hold still in this pose (normalised) from now on; later profiles start from it. */
+/* Hold still in this pose (normalised) from now on; later profiles start from it. Under SIM_TURN
+ * with a rate, turn to it from the current orientation instead (and stay in SIM_TURN). */
 void sim_motion_set_pose(sim_motion_config_t *m, const float quat_wxyz[4], uint64_t now_us);
+/* Start a profile (sim_set_motion) now, from the pose in force; leaving a turn in progress holds
+ * the orientation the module has reached. */
+void sim_motion_start(sim_motion_config_t *m, uint8_t profile, float rate_dps, uint64_t now_us);
+/* A turn's duration, s: T = 2θ / |rate| (0 for no turn). */
+float sim_turn_duration_s(float angle_rad, float rate_dps);
 
 #endif

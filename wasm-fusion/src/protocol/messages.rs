@@ -463,6 +463,10 @@ pub mod sim_motion {
     /// Spin at the rate about a body axis that turns over slowly: the field direction in sensor
     /// axes spirals over the whole sphere in 10 spin turns (3600 / rate s).
     pub const TUMBLE: u8 = 3;
+    /// Turns: each later [`Command::SimSetPose`] turns the module from where it is to the new
+    /// pose about a fixed body axis, the rate rising and falling as |rate| · sin²(π t / T),
+    /// T = 2θ / |rate|; then it holds the pose.
+    pub const TURN: u8 = 4;
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
