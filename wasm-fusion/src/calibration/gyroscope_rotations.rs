@@ -114,14 +114,14 @@ pub fn calibrate_turns(turns: &[Turn]) -> Result<GyroRotationFit, CalibrationErr
         match damped_step(&mut p, &mut c, &mut lambda, &jtj, &jte, 1e-10, trial_cost) {
             StepOutcome::Improved => {}
             StepOutcome::Converged => break,
-            StepOutcome::Singular => return Err(CalibrationError::DegenerateWindows),
+            StepOutcome::Singular => return Err(CalibrationError::DegenerateTurns),
         }
     }
     // Turns all about one axis leave a gain unseen.
-    let chol = jtj.cholesky().ok_or(CalibrationError::DegenerateWindows)?;
+    let chol = jtj.cholesky().ok_or(CalibrationError::DegenerateTurns)?;
     let pivots = chol.l_dirty().diagonal().map(|d| d * d);
     if !(pivots.min() > 1e-6 * jtj.trace()) {
-        return Err(CalibrationError::DegenerateWindows);
+        return Err(CalibrationError::DegenerateTurns);
     }
     let g = matrix(&p);
     Ok(GyroRotationFit {
@@ -198,7 +198,7 @@ mod tests {
             t.gravity_before = [0.0, 0.0, 1.0];
             t.gravity_after = [0.0, 0.0, 1.0];
         }
-        assert_eq!(calibrate_turns(&turns).unwrap_err(), CalibrationError::DegenerateWindows);
+        assert_eq!(calibrate_turns(&turns).unwrap_err(), CalibrationError::DegenerateTurns);
         assert!(matches!(calibrate_turns(&turns[..3]), Err(CalibrationError::TooFewPoses { .. })));
     }
 }

@@ -55,6 +55,8 @@ pub enum CalibrationError {
     TooFewPoses { got: usize, need: usize },
     /// The static windows do not span the four dimensions the 12-coefficient model needs.
     DegenerateWindows,
+    /// The turns between the still poses are all about nearly one axis: a gain is unseen.
+    DegenerateTurns,
     /// No static window was found in the recording.
     NoStaticWindows,
     /// The gyroscope moved during its calibration window.
@@ -97,6 +99,7 @@ impl fmt::Display for CalibrationError {
                 need - got
             ),
             DegenerateWindows => write!(f, "the static windows are all in nearly the same orientation: place the module on each of its six faces"),
+            DegenerateTurns => write!(f, "the turns between the still poses are all about nearly one axis, so some of the gyroscope's sensitivity is unseen: turn the module about different axes between the poses (tip it over, not only round)"),
             NoStaticWindows => write!(f, "no static window found: hold the module still for at least a second in each position"),
             Moving { sigma_rad_s, drift_rad_s } => write!(
                 f,
