@@ -14,10 +14,12 @@ import {
   receiveFromDevice,
   SCREENSHOT_DIR,
   SIM_OPCODE,
+  SIM_PROFILE,
   SIX_POSES,
   type SimErrorModel,
   sendToDevice,
   simErrorModelArgs,
+  simGyrMatrixArgs,
   simMotionArgs,
   simPoseArgs,
   startFirmwareBridge,
@@ -39,6 +41,12 @@ const INJECTED: Required<SimErrorModel> = {
   magMatrix: [1.09, 0.05, 0.02, 0.05, 0.92, -0.04, 0.02, -0.04, 1.01],
   magOffset: [520, -310, 190],
 };
+/** The simulated gyroscope's sensitivity and misalignment (raw = M · ideal + offset): axes reading
+ * 3 % high, 2.5 % low and 2 % high, each tilted ≈ 1° towards the others. */
+const INJECTED_GYR = [1.03, 0.012, -0.014, 0.015, 0.975, 0.01, -0.009, 0.016, 1.02];
+/** Peak rate of the simulated turns between poses, °/s (a brisk hand; within the ±245 °/s range). */
+const TURN_PEAK_DPS = 150;
+
 /** The simulated earth field (firmware/src/sim/sim_motion.c), NWU, gauss. */
 const FIELD_NWU_GAUSS = [0.22, 0, -0.4];
 
@@ -57,6 +65,32 @@ const mul = (m: readonly number[], v: readonly number[]): V3 =>
   [0, 1, 2].map((i) => m[i * 3] * v[0] + m[i * 3 + 1] * v[1] + m[i * 3 + 2] * v[2]) as V3;
 const add = (a: readonly number[], b: readonly number[]): V3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
 const norm = (v: readonly number[]) => Math.hypot(v[0], v[1], v[2]);
+const dot = (a: readonly number[], b: readonly number[]) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+
+/** Each raw gyroscope axis's sensitivity error, %: |row i of M| − 1 (what the wizard shows). */
+const sensitivityPct = (m: readonly number[]) => [0, 1, 2].map((i) => (norm(m.slice(3 * i, 3 * i + 3)) - 1) * 100);
+
+/** The rotation vector, °, the gyroscope integrates over each turn of a stream: samples (time,
+ * rate in °/s) split into the runs where |rate| > 3 °/s, each widened by 5 still samples on either
+ * side, integrated by the trapezoid rule on the module's time stamps. */
+function integratedTurnsDeg(samples: { tS: number; dps: V3 }[]): V3[] {
+  const moving = samples.map((s) => norm(s.dps) > 3);
+  const turns: V3[] = [];
+  for (let i = 0; i < samples.length; i++) {
+    if (!moving[i] || (i > 0 && moving[i - 1])) continue;
+    let end = i;
+    while (end + 1 < samples.length && moving[end + 1]) end++;
+    const [a, b] = [Math.max(1, i - 5), Math.min(samples.length - 1, end + 5)];
+    const v: V3 = [0, 0, 0];
+    for (let k = a; k <= b; k++) {
+      const dt = samples[k].tS - samples[k - 1].tS;
+      for (let j = 0; j < 3; j++) v[j] += ((samples[k].dps[j] + samples[k - 1].dps[j]) / 2) * dt;
+    }
+    if (end - i > 20) turns.push(v);
+    i = end;
+  }
+  return turns;
+}
 
 const qmul = (a: readonly number[], b: readonly number[]) => [
   a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
@@ -142,6 +176,7 @@ describe('calibration wizard with the firmware in QEMU', () => {
   it('calibrates a module with injected sensor errors, stores it on the module, and the module then reads 1 g and a constant |B| in any orientation', async () => {
     const { page } = app;
     await sendToDevice(bridge.url, command(SIM_OPCODE.setErrorModel, simErrorModelArgs(INJECTED)));
+    await sendToDevice(bridge.url, command(SIM_OPCODE.setGyrMatrix, simGyrMatrixArgs(INJECTED_GYR)));
     await sendToDevice(bridge.url, pose(SIX_POSES['Z up']));
     // Record the whole session in the Live tab too: the next test calibrates from that log.
     await page.click('#live-record');
@@ -158,13 +193,16 @@ describe('calibration wizard with the firmware in QEMU', () => {
     await page.click('#cal-panel [data-action=next]');
 
     // Fourteen still poses — each face and each corner up — each tilted by 3–5° as a hand or a
-    // table leaves it, held until the wizard has recorded it.
+    // table leaves it, reached by turning the module (the gyroscope reads the turns), held until
+    // the wizard has recorded it.
+    await sendToDevice(bridge.url, motion(SIM_PROFILE.turn, TURN_PEAK_DPS));
     const poses = tiltedPoses();
     const started = Date.now();
     for (const [i, q] of poses.entries()) {
-      // Turn through an intermediate pose first, as a hand would: too short to be recorded.
+      // Head for an intermediate pose first and turn on to the pose half-way, as a hand would:
+      // the path bends (two axes), and no stop there is recorded.
       await sendToDevice(bridge.url, pose(quatFromAxisAngle([1, 1, 0], 35 + 10 * i)));
-      await page.waitForTimeout(600);
+      await page.waitForTimeout(400);
       await sendToDevice(bridge.url, pose(q));
       await page.waitForSelector(`body[data-cal-poses="${i + 1}"]`, { timeout: 15_000 });
       if (i === 2) await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-three.png') });
@@ -179,6 +217,13 @@ describe('calibration wizard with the firmware in QEMU', () => {
     const predictedWorst = Number(/worst over all directions ([\d.]+) %/.exec(accel)?.[1]);
     expect(predictedWorst, accel).toBeLessThan(0.3);
     expect(await page.textContent('#cal-panel .progress-count')).toMatch(/every direction covered/);
+    // The gyroscope's sensitivity, fitted from the turns between the poses: the injected errors
+    // (+3.0, −2.5, +2.0 %) within 0.3 percentage points.
+    const shownPct = (await page.getAttribute('body', 'data-cal-gyro-gain'))?.split(' ').map(Number) ?? [];
+    expect(shownPct, (await page.textContent('#cal-panel')) ?? '').toHaveLength(3);
+    sensitivityPct(INJECTED_GYR).forEach((want, k) => {
+      expect(Math.abs(shownPct[k] - want), `sensitivity shown ${shownPct}, injected ${sensitivityPct(INJECTED_GYR)}`).toBeLessThan(0.3);
+    });
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-done.png') });
     await page.click('#cal-panel [data-action=next]');
 
@@ -197,7 +242,8 @@ describe('calibration wizard with the firmware in QEMU', () => {
 
     // The live check after sending is made in an orientation none of the poses had.
     // (+x and a little +y up: 27° from the X-up face, 39° from the nearest corners.)
-    await sendToDevice(bridge.url, pose(poseWithUp([2 / Math.sqrt(5), 1 / Math.sqrt(5), 0])));
+    const checkPose = poseWithUp([2 / Math.sqrt(5), 1 / Math.sqrt(5), 0]);
+    await sendToDevice(bridge.url, pose(checkPose));
     await page.click('#cal-panel [data-action=send]');
     await page.waitForSelector('body[data-cal-sent]', { timeout: 30_000 });
     await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-5-sent.png') });
@@ -205,8 +251,63 @@ describe('calibration wizard with the firmware in QEMU', () => {
     expect(Math.abs(Number(await page.getAttribute('body', 'data-cal-live-g')) - 1)).toBeLessThan(0.003);
     expect(await page.textContent('#cal-history')).toMatch(/sent/);
 
-    // Restarted, the module still uses it (the QEMU image keeps its store in RAM across a reset).
+    // The gyroscope's G is on the module: a format-2 block whose G undoes the injected matrix.
     const before = await readModule(bridge.url);
+    const G = before.calibration.gyr_m as number[];
+    const gyrOffset = before.calibration.gyr_offset as number[];
+    expect(G, 'a format-2 block carries gyr_m').toHaveLength(9);
+    const GM = Array.from({ length: 9 }, (_, i) => {
+      const [r, c] = [Math.floor(i / 3), i % 3];
+      return G[3 * r] * INJECTED_GYR[c] + G[3 * r + 1] * INJECTED_GYR[3 + c] + G[3 * r + 2] * INJECTED_GYR[6 + c];
+    });
+    const worstGM = Math.max(...GM.map((v, i) => Math.abs(v - (i % 4 === 0 ? 1 : 0))));
+    // Three known turns of 120° about the sensor's x, y and z axes, streamed by the module: the
+    // gyroscope integrated through the stored block (the firmware's calibration_apply: G · (raw −
+    // offset)) against what it reads with the offset alone.
+    await sendToDevice(bridge.url, motion(SIM_PROFILE.turn, TURN_PEAK_DPS));
+    const turnS = (2 * 120) / TURN_PEAK_DPS;
+    const listening = receiveFromDevice(bridge.url, (3 * (turnS + 0.8) + 1) * 1000);
+    await new Promise((r) => setTimeout(r, 300));
+    const axes: V3[] = [
+      [1, 0, 0],
+      [0, 1, 0],
+      [0, 0, 1],
+    ];
+    let q = checkPose;
+    for (const a of axes) {
+      q = qmul(q, quatFromAxisAngle(a, 120));
+      await sendToDevice(bridge.url, pose(q));
+      await new Promise((r) => setTimeout(r, (turnS + 0.8) * 1000));
+    }
+    const session = new fusion.LiveSession('');
+    const streamed = (session.push(await listening) as Record<string, unknown>[]).filter((m) => m.type === 'sample');
+    session.free();
+    const dpsPerCount = Number(before.info.gyr_mdps_per_lsb) / 1000;
+    const rates = (m: number[]) =>
+      streamed.map((s) => {
+        const raw = s.gyr as number[];
+        const d = [0, 1, 2].map((k) => raw[k] - gyrOffset[k]);
+        return { tS: Number(s.t_us) / 1e6, dps: mul(m, d).map((v) => v * dpsPerCount) as V3 };
+      });
+    const turnError = (turns: V3[]) => turns.map((v, k) => norm(v.map((x, j) => x / 120 - axes[k][j])) * 100);
+    const calibratedTurns = integratedTurnsDeg(rates(G));
+    const rawTurns = integratedTurnsDeg(rates([1, 0, 0, 0, 1, 0, 0, 0, 1]));
+    expect(calibratedTurns.length, `${streamed.length} samples`).toBe(3);
+    expect(rawTurns.length).toBe(3);
+    const calibratedPct = turnError(calibratedTurns);
+    const rawPct = turnError(rawTurns);
+    const along = (turns: V3[]) => turns.map((v, k) => ((dot(v, axes[k]) / 120 - 1) * 100).toFixed(2)).join('/');
+    const fixed = (v: number[], digits: number) => v.map((x) => x.toFixed(digits)).join('/');
+    console.log(
+      `calibration e2e, gyroscope: shown sensitivity ${shownPct.join('/')} % (injected ${fixed(sensitivityPct(INJECTED_GYR), 2)} %); ` +
+        `stored G · M within ${worstGM.toFixed(4)} of I; 120° turns about x/y/z, |∫ω − θa| / θ: ${fixed(calibratedPct, 3)} % ` +
+        `with the block (along the axis ${along(calibratedTurns)} %), ${fixed(rawPct, 2)} % with the offset alone (along ${along(rawTurns)} %)`,
+    );
+    expect(worstGM).toBeLessThan(0.003);
+    for (const [k, e] of calibratedPct.entries()) expect(e, `turn about axis ${k}: ${calibratedPct} %`).toBeLessThan(0.3);
+    for (const [k, e] of rawPct.entries()) expect(e, `turn about axis ${k} uncalibrated: ${rawPct} %`).toBeGreaterThan(2);
+
+    // Restarted, the module still uses it (the QEMU image keeps its store in RAM across a reset).
     await sendToDevice(bridge.url, fusion.encodeSimpleCommand(seq++ & 0xff, 'reboot'));
     await new Promise((r) => setTimeout(r, 1500));
     const { calibration: c, info } = await readModule(bridge.url);

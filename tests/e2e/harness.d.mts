@@ -68,7 +68,13 @@ export function sendToDevice(url: string, bytes: Uint8Array): Promise<void>;
 export function receiveFromDevice(url: string, ms: number): Promise<Uint8Array>;
 
 /** Opcodes of the test-only commands (simulated-sensor build only). */
-export const SIM_OPCODE: { readonly setMotion: 0x80; readonly setPose: 0x82; readonly setErrorModel: 0x83; readonly setClockPpm: 0x84 };
+export const SIM_OPCODE: {
+  readonly setMotion: 0x80;
+  readonly setPose: 0x82;
+  readonly setErrorModel: 0x83;
+  readonly setClockPpm: 0x84;
+  readonly setGyrMatrix: 0x85;
+};
 /** sim_set_motion profiles. */
 export const SIM_PROFILE: { readonly still: 0; readonly spinZ: 1; readonly rockX: 2; readonly tumble: 3; readonly turn: 4 };
 export type SimProfile = keyof typeof SIM_PROFILE | number;
@@ -93,6 +99,8 @@ export interface SimErrorModel {
 /** Arguments of sim_set_motion (0x80): profile and rate, °/s (5 bytes). */
 export function simMotionArgs(profile: SimProfile, rateDps?: number): Uint8Array;
 export function simClockPpmArgs(ppm: number): Uint8Array;
+/** Arguments of sim_set_gyr_matrix (0x85): the gyroscope's sensitivity/misalignment, row-major (36 bytes). */
+export function simGyrMatrixArgs(matrix: Matrix3): Uint8Array;
 /** Arguments of sim_set_pose (0x82): quaternion w x y z, sensor-to-NWU (16 bytes). */
 export function simPoseArgs(quat: Quat): Uint8Array;
 /** Arguments of sim_set_error_model (0x83): raw = M · ideal + offset (108 bytes); omitted parts are ideal. */

@@ -366,7 +366,7 @@ export async function receiveFromDevice(url, ms) {
 // Test-only commands of the simulated-sensor firmware (docs/protocol.md): the argument bytes
 // for `fusion.encodeCommand(seq, opcode, args)`.
 
-export const SIM_OPCODE = { setMotion: 0x80, setPose: 0x82, setErrorModel: 0x83, setClockPpm: 0x84 };
+export const SIM_OPCODE = { setMotion: 0x80, setPose: 0x82, setErrorModel: 0x83, setClockPpm: 0x84, setGyrMatrix: 0x85 };
 export const SIM_PROFILE = { still: 0, spinZ: 1, rockX: 2, tumble: 3, turn: 4 };
 
 const IDENTITY3 = [1, 0, 0, 0, 1, 0, 0, 0, 1];
@@ -430,6 +430,11 @@ export function simErrorModelArgs({
     ...flat9(magMatrix, 'magMatrix'),
     ...three(magOffset, 'magOffset'),
   ]);
+}
+
+/** sim_set_gyr_matrix (0x85): the simulated gyroscope reads M · ideal + offset (row-major). */
+export function simGyrMatrixArgs(matrix) {
+  return f32le(flat9(matrix, 'gyrMatrix'));
 }
 
 /** Unit quaternion [w, x, y, z] of a rotation by `deg` about `axis` (normalised here). */

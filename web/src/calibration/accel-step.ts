@@ -178,7 +178,11 @@ export class AccelStep implements WizardStep {
   }
 
   /** G from the turns between consecutive poses the accelerometer fit kept (an outlier's turn
-   * joins the next: the rotation from the pose before it to the pose after it). */
+   * joins the next: the rotation from the pose before it to the pose after it). Each turn is
+   * integrated from the middle of the pose before to the middle of the pose after: a static
+   * window takes in the slow end of a turn (a hand settling, below the detector's 12 mg), which
+   * integrating from the window's edge would miss (≈ 0.5 % of a 100° turn); the still parts add
+   * only the offset's noise. */
   private async fitGain(): Promise<void> {
     const s = this.host.session;
     s.gyroGain = undefined;
@@ -199,8 +203,9 @@ export class AccelStep implements WizardStep {
     const turns: CalibrationProtocol['gyro-gain']['request']['turns'] = [];
     for (let k = 1; k < kept.length; k++) {
       const [a, b] = [kept[k - 1], kept[k]];
-      const from = Math.max(1, index(this.poseTimes[a][1]));
-      const to = index(this.poseTimes[b][0]) + 1;
+      const middle = (i: number) => (this.poseTimes[i][0] + this.poseTimes[i][1]) / 2;
+      const from = Math.max(1, index(middle(a)));
+      const to = index(middle(b)) + 1;
       if (to - from < 2 || to > this.gyrT.length) continue;
       turns.push({ from, to, accBefore: meanOf(this.poses[a].acc), accAfter: meanOf(this.poses[b].acc) });
     }
