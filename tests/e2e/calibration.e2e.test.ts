@@ -5,6 +5,7 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { LiveRow } from '../../web/src/live/live-messages';
 import { fusion } from '../web/wasm';
 import {
   type App,
@@ -199,10 +200,8 @@ describe('calibration wizard with the firmware in QEMU', () => {
     const poses = tiltedPoses();
     const started = Date.now();
     for (const [i, q] of poses.entries()) {
-      // Head for an intermediate pose first and turn on to the pose half-way, as a hand would:
-      // the path bends (two axes), and no stop there is recorded.
-      await sendToDevice(bridge.url, pose(quatFromAxisAngle([1, 1, 0], 35 + 10 * i)));
-      await page.waitForTimeout(400);
+      // Straight from one pose to the next: a pose set mid-turn would step the rate (a hand's is
+      // continuous), which the wizard's sample-by-sample integration cannot follow.
       await sendToDevice(bridge.url, pose(q));
       await page.waitForSelector(`body[data-cal-poses="${i + 1}"]`, { timeout: 15_000 });
       if (i === 2) await page.screenshot({ path: join(SCREENSHOT_DIR, 'calibration-2-accel-three.png') });
@@ -264,9 +263,13 @@ describe('calibration wizard with the firmware in QEMU', () => {
     // Three known turns of 120° about the sensor's x, y and z axes, streamed by the module: the
     // gyroscope integrated through the stored block (the firmware's calibration_apply: G · (raw −
     // offset)) against what it reads with the offset alone.
+    await sendToDevice(bridge.url, fusion.encodeSimpleCommand(seq++ & 0xff, 'start_stream'));
     await sendToDevice(bridge.url, motion(SIM_PROFILE.turn, TURN_PEAK_DPS));
     const turnS = (2 * 120) / TURN_PEAK_DPS;
-    const listening = receiveFromDevice(bridge.url, (3 * (turnS + 0.8) + 1) * 1000);
+    const listening = receiveFromDevice(bridge.url, (3 * (turnS + 0.8) + 1.3) * 1000);
+    await new Promise((r) => setTimeout(r, 300));
+    // (The decoder takes samples once it has the module's DEVICE_INFO: its scale factors.)
+    await sendToDevice(bridge.url, fusion.encodeSimpleCommand(seq++ & 0xff, 'get_info'));
     await new Promise((r) => setTimeout(r, 300));
     const axes: V3[] = [
       [1, 0, 0],
@@ -279,15 +282,21 @@ describe('calibration wizard with the firmware in QEMU', () => {
       await sendToDevice(bridge.url, pose(q));
       await new Promise((r) => setTimeout(r, (turnS + 0.8) * 1000));
     }
+    // The SAMPLEs' raw counts and the module's time stamps, as the Live tab decodes them.
     const session = new fusion.LiveSession('');
-    const streamed = (session.push(await listening) as Record<string, unknown>[]).filter((m) => m.type === 'sample');
+    session.push(await listening);
+    const rows = session.takeSamples();
+    const rowLength = session.rowLength;
     session.free();
+    const streamed = Array.from({ length: rows.length / rowLength }, (_, r) => ({
+      tS: rows[r * rowLength + LiveRow.tS],
+      raw: Array.from(rows.subarray(r * rowLength + LiveRow.rawGyr, r * rowLength + LiveRow.rawGyr + 3)),
+    }));
     const dpsPerCount = Number(before.info.gyr_mdps_per_lsb) / 1000;
     const rates = (m: number[]) =>
       streamed.map((s) => {
-        const raw = s.gyr as number[];
-        const d = [0, 1, 2].map((k) => raw[k] - gyrOffset[k]);
-        return { tS: Number(s.t_us) / 1e6, dps: mul(m, d).map((v) => v * dpsPerCount) as V3 };
+        const d = [0, 1, 2].map((k) => s.raw[k] - gyrOffset[k]);
+        return { tS: s.tS, dps: mul(m, d).map((v) => v * dpsPerCount) as V3 };
       });
     const turnError = (turns: V3[]) => turns.map((v, k) => norm(v.map((x, j) => x / 120 - axes[k][j])) * 100);
     const calibratedTurns = integratedTurnsDeg(rates(G));
