@@ -580,6 +580,36 @@ static void test_clock_rate(void **state) {
     expect_nack(NACK_BAD_ARGUMENT);
 }
 
+/* The simulated motion stays on true time: a profile started by a command handled at device
+ * time c starts at the timer reading where the clock showed c, not at the timer reading c (which
+ * would shift every onset by the drift accumulated since the rate was set: what a benchmark of
+ * the clock fit measures). */
+static void test_motion_on_true_time(void **state) {
+    (void)state;
+    static rig_t r;
+    memset(&r, 0, sizeof r);
+    rig_boot(&r, false, NULL);
+    const uint64_t timer0 = 5000000, timer1 = timer0 + 100000000u; /* 100 s later */
+    (void)device_clock_us(&r.dev, timer0);
+    msg_t m = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_CLOCK_PPM, .arg.clock_ppm = 1000.0f}};
+    send_msg(&r, &m);
+    expect_ack(OP_SIM_SET_CLOCK_PPM);
+    t_us = device_clock_us(&r.dev, timer1); /* the device time at timer1: 100 ms ahead */
+    assert_int_equal(t_us, timer1 + 100000u);
+    msg_t spin = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_MOTION}};
+    spin.u.command.arg.sim_motion.profile = SIM_SPIN_Z;
+    spin.u.command.arg.sim_motion.rate_dps = 90.0f;
+    send_msg(&r, &spin);
+    expect_ack(OP_SIM_SET_MOTION);
+    assert_int_equal(r.sim.motion.t0_us, timer1);
+    const float q[4] = {1, 0, 0, 0};
+    msg_t pose = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_POSE}};
+    memcpy(pose.u.command.arg.sim_pose.quat_wxyz, q, sizeof q);
+    send_msg(&r, &pose);
+    expect_ack(OP_SIM_SET_POSE);
+    assert_int_equal(r.sim.motion.t0_us, timer1);
+}
+
 static void test_sd_log_session(void **state) {
     (void)state;
     assert_int_equal(system("rm -f dev_sd.img && truncate -s 512M dev_sd.img && mkfs.fat -F 32 dev_sd.img >/dev/null"),
@@ -856,6 +886,7 @@ int main(void) {
         cmocka_unit_test(test_a_save_while_streaming_counts_the_lost_second),
         cmocka_unit_test(test_slow_link_drops_whole_samples),
         cmocka_unit_test(test_clock_rate),
+        cmocka_unit_test(test_motion_on_true_time),
         cmocka_unit_test(test_sd_log_session),
         cmocka_unit_test(test_self_test_passes_on_a_sound_module),
         cmocka_unit_test(test_self_test_chip_absent),

@@ -105,6 +105,15 @@ uint64_t device_clock_us(device_t *d, uint64_t timer_us) {
 }
 
 #if FW_SIMULATED
+/* The timer reading at which the time base shows clock_us: the simulated motion runs on the
+ * timer (true time), so a profile started at the device time of a command starts at this. */
+static uint64_t timer_at_clock_us(const device_t *d, uint64_t clock_us) {
+    const int64_t dt_us = (int64_t)(clock_us - d->anchor_clock_us);
+    if (d->clock_ppb == 0) return d->anchor_timer_us + (uint64_t)dt_us;
+    /* dt / (1 + ppb·1e-9) = dt − dt·ppb / (1e9 + ppb): within int64 as in device_clock_us. */
+    return d->anchor_timer_us + (uint64_t)(dt_us - dt_us * d->clock_ppb / (1000000000 + d->clock_ppb));
+}
+
 /* The clock runs at the new rate from now on, continuing from the time it shows now. */
 static void set_clock_ppb(device_t *d, int32_t ppb) {
     const uint64_t timer_us = d->last_timer_us;
@@ -235,14 +244,14 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
         }
         d->sim->motion.profile = c->arg.sim_motion.profile;
         d->sim->motion.rate_dps = c->arg.sim_motion.rate_dps;
-        d->sim->motion.t0_us = now_us; /* from the pose in force */
+        d->sim->motion.t0_us = timer_at_clock_us(d, now_us); /* from the pose in force, on true time */
         break;
     case OP_SIM_SET_POSE:
         if (!sim_pose_ok(c->arg.sim_pose.quat_wxyz)) {
             nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);
             return;
         }
-        sim_motion_set_pose(&d->sim->motion, c->arg.sim_pose.quat_wxyz, now_us);
+        sim_motion_set_pose(&d->sim->motion, c->arg.sim_pose.quat_wxyz, timer_at_clock_us(d, now_us));
         break;
     case OP_SIM_SET_ERROR_MODEL:
         if (!lsm9ds0_sim_error_model_ok(&c->arg.sim_error_model)) {
