@@ -9,7 +9,11 @@
 //! but a QEMU session runs in real time. Every figure is measured on seeds the fits were not
 //! tuned on; `--seeds N` averages more of them.
 //!
-//! `cargo run --release --features testkit --bin clock_sync [-- --seeds N]`
+//! `--shifts-ms "a,b,c;a,b,c;…"`: the joint-angle error alone, for misalignments measured
+//! elsewhere (ms late of the proximal, middle and distal module, one triple per instant of the
+//! session): what `npm run bench:sync -- --qemu` measures on three QEMU modules.
+//!
+//! `cargo run --release --features testkit --bin clock_sync [-- --seeds N | --shifts-ms …]`
 
 use wasm_fusion::body::joint_angles::{limb_angles_deg, segments_from_angles_deg};
 use wasm_fusion::body::segment_chain::{Limb, Side};
@@ -124,9 +128,47 @@ fn spread_ms(r: &[f64; 3]) -> f64 {
     (hi - lo) * 1e3
 }
 
+/// `a,b,c;a,b,c;…` (ms) as shifts in s.
+fn parse_shifts_ms(text: &str) -> Result<Vec<[f64; 3]>, String> {
+    text.split(';')
+        .map(|triple| {
+            let v: Vec<f64> = triple
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|e| format!("{triple:?}: {e}"))?;
+            match v[..] {
+                [a, b, c] if v.iter().all(|x| x.is_finite()) => Ok([a * 1e-3, b * 1e-3, c * 1e-3]),
+                _ => Err(format!("{triple:?}: three finite numbers (ms) per instant")),
+            }
+        })
+        .collect()
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let seeds: u64 = args.iter().position(|a| a == "--seeds").and_then(|i| args.get(i + 1)?.parse().ok()).unwrap_or(3);
+    if let Some(i) = args.iter().position(|a| a == "--shifts-ms") {
+        let shifts = match args.get(i + 1).map(|t| parse_shifts_ms(t)) {
+            Some(Ok(s)) => s,
+            Some(Err(e)) => {
+                eprintln!("clock_sync: --shifts-ms {e}");
+                std::process::exit(2);
+            }
+            None => {
+                eprintln!("clock_sync: --shifts-ms needs \"a,b,c;a,b,c;…\" (ms)");
+                std::process::exit(2);
+            }
+        };
+        let (mut arm, mut leg) = (0.0, 0.0);
+        for seed in 0..seeds {
+            arm += joint_angle_rms_deg(Limb::Upper, &shifts, 300 + seed) / seeds as f64;
+            leg += joint_angle_rms_deg(Limb::Lower, &shifts, 400 + seed) / seeds as f64;
+        }
+        println!("arm RMS deg {arm:.3}");
+        println!("leg RMS deg {leg:.3}");
+        return;
+    }
     // Once a minute over the session, and at its end.
     let at_s: Vec<f64> = (1..=30).map(|m| m as f64 * 60.0 - if m == 30 { 5.0 } else { 0.0 }).collect();
     println!("clock_sync: three modules at -40, 0, +40 ppm, {SESSION_S} s of session, {seeds} seeds");
