@@ -4,10 +4,10 @@
 //! modules (ms, at the end and the largest over the session) and the joint-angle error that
 //! misalignment causes on the simulated arm and leg (RMS over the session, °).
 //!
-//! The clocks and the link are simulated here (`sync_event_simulation`, the beacon model below):
-//! the QEMU modules' clock-rate command (`sim_set_clock_ppm`) is checked by the device vectors,
-//! but a QEMU session runs in real time. Every figure is measured on seeds the fits were not
-//! tuned on; `--seeds N` averages more of them.
+//! The clocks and the link are simulated here (`sync_event_simulation`, the beacon model below);
+//! `npm run bench:sync -- --qemu` (scripts/bench-sync-qemu.mjs) measures the beacons on three QEMU
+//! modules in real time and uses `--shifts-ms` for their joint-angle error. Every figure is
+//! measured on seeds the fits were not tuned on; `--seeds N` averages more of them.
 //!
 //! `--shifts-ms "a,b,c;a,b,c;…"`: the joint-angle error alone, for misalignments measured
 //! elsewhere (ms late of the proximal, middle and distal module, one triple per instant of the
