@@ -2,15 +2,17 @@
 // through. Against the real firmware, three QEMU modules (simulated sensors) on an arm, forearm and
 // hand: the Limbs tab's live source chooses the first three modules streaming, says a third is
 // missing, refuses the still pose while the forearm rocks (naming it), finds it once all are
-// still and draws the limb; a drag on the live timeline sets the still pose again. Each joint's
-// lone flexion needs the modules of the segments beyond it to move in phase (within ≈ 80 ms at the
-// simulator's 0.5 Hz), which three emulators on a busy machine did not keep: the flexion step is
-// tested on the live jobs in Node (tests/web/live-limb.test.ts, a growing buffer of the crate's
-// simulated leg), not here.
+// still and draws the limb; a drag on the live timeline sets the still pose again; then each
+// joint flexed alone (the simulator rocking the segments beyond the joint together) is found by
+// itself and the limb aligned from the three flexions. A joint's lone flexion needs the modules
+// beyond it to move in phase (within ≈ 80 ms at the simulator's 0.5 Hz: the other joints' rate
+// under a quarter of the flexing one's): the QEMU image counts time on TIM2, which QEMU computes
+// from the host's clock, so the emulators keep real time on a busy machine, and the rocking
+// starts from one command sent to all of them at once (`rockTogether`).
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { type App, openApp, SCREENSHOT_DIR, startFirmwareBridge } from './harness.mjs';
-import { poseArm, rockTogether } from './live-arm.mjs';
+import { poseArm, rockAmplitudeDeg, rockTogether } from './live-arm.mjs';
 
 type Bridge = Awaited<ReturnType<typeof startFirmwareBridge>>;
 
@@ -108,6 +110,39 @@ describe('guided live limb from three QEMU modules', () => {
     const still = await extremes(1000);
     for (const [name, v] of Object.entries(still)) expect(v, name).toBeLessThan(2);
     await shot('4-still-dragged');
+    expect(app.consoleErrors).toEqual([]);
+  });
+
+  it('finds each joint flexed alone by itself and aligns the limb from the three flexions', async () => {
+    const { page } = app;
+    const step = async () => (await page.textContent('#limb-live-step')) ?? '';
+    await expect.poll(step, { timeout: 10_000 }).toContain('Flex the shoulder alone');
+    // The shoulder: the whole arm turns; the elbow: the forearm and the hand; the wrist: the hand.
+    const rateDps = 60;
+    const beyond = [[0, 1, 2], [1, 2], [2]];
+    for (const [k, joint] of ['shoulder', 'elbow', 'wrist'].entries()) {
+      await rockTogether(bridges, beyond[k], rateDps, 3);
+      if (k < 2) await expect.poll(step, { timeout: 15_000 }).toMatch(new RegExp(`done: .*${joint}.*\\(${k + 1} of 3\\)`));
+      await shot(`${5 + k}-${joint}-flexed`);
+    }
+    await expect.poll(() => page.textContent('#limb-status'), { timeout: 15_000 }).toContain('one flexion per joint (found by themselves)');
+    expect(await page.getAttribute('body', 'data-limb-live-flexions')).toBe('3');
+    await page.waitForSelector('body[data-limb-live=aligned]');
+
+    // Aligned from the flexions: the elbow flexing reads as the rocking's amplitude, every other
+    // angle stays near zero (the hand turns with the forearm).
+    const rocking = rockTogether(bridges, [1, 2], rateDps, 3);
+    await page.waitForTimeout(1500);
+    const moving = await extremes(3000);
+    await rocking;
+    const amp = rockAmplitudeDeg(rateDps);
+    console.log(
+      `guided live elbow: ${moving['elbow flexion'].toFixed(1)}° (simulated ${amp.toFixed(1)}°); largest angles: ${JSON.stringify(moving)}`,
+    );
+    expect(moving['elbow flexion']).toBeGreaterThan(amp - 3);
+    expect(moving['elbow flexion']).toBeLessThan(amp + 2);
+    for (const [name, v] of Object.entries(moving)) if (name !== 'elbow flexion') expect(v, name).toBeLessThan(3);
+    await shot('8-aligned-from-flexions');
     expect(app.consoleErrors).toEqual([]);
   });
 });

@@ -64,6 +64,32 @@ describe('module track', () => {
     expect(track.orientationChangeDeg(20, 21)).toBe(0);
   });
 
+  it('gives the orientation at any time between its samples (three modules drawn at one time)', () => {
+    const track = new ModuleTrack();
+    const out = new Float32Array(4);
+    expect(track.quatAt(0, out)).toBe(false);
+    // 1 s at 100 Hz turning about z at 90°/s, on the page clock from 10 s; every other sample's
+    // sign flipped (q and −q are one orientation).
+    for (let k = 0; k < 100; k++) {
+      const r = row(k * 0.01);
+      const half = (k * 0.01 * 90 * Math.PI) / 360;
+      const sign = k % 2 ? -1 : 1;
+      r[LiveRow.filterQuat] = sign * Math.cos(half);
+      r[LiveRow.filterQuat + 3] = sign * Math.sin(half);
+      track.push(r, 10 + k * 0.01);
+    }
+    const angleDeg = (q: Float32Array) => (2 * Math.atan2(Math.abs(q[3]), Math.abs(q[0])) * 180) / Math.PI;
+    // Between samples 40 and 41: 36.45°.
+    expect(track.quatAt(10.405, out)).toBe(true);
+    expect(Math.hypot(...out)).toBeCloseTo(1, 6);
+    expect(angleDeg(out)).toBeCloseTo(36.45, 2);
+    // Before the first and after the newest: those samples.
+    track.quatAt(5, out);
+    expect(angleDeg(out)).toBeCloseTo(0, 4);
+    track.quatAt(20, out);
+    expect(angleDeg(out)).toBeCloseTo(89.1, 3);
+  });
+
   it('keeps every sample, and gives the gait its module clock, when samples come late', () => {
     const track = new ModuleTrack();
     // 100 Hz reaching the page 10 ms after it was sampled, except 1.8 s of it that come in one

@@ -622,14 +622,16 @@ export class LiveLimb {
 
   private drawPose(): void {
     const jobs = this.jobsReady;
-    const latest = this.tracks.map((t) => t.latestQuat());
-    if (!jobs || latest.some((q) => !q)) return;
+    if (!jobs || this.tracks.some((t) => !t.length)) return;
+    // The three orientations at one time: the newest that every sending module has reached.
+    // Modules stream in chunks of several samples, so their newest samples are tens of ms apart,
+    // and at a knee's 5 rad/s 50 ms is 14° of joint angle. A silent module's last orientation is
+    // held (the others go on).
+    const now = nowS();
+    const sending = this.tracks.filter((t) => now - t.lastReceivedS < SILENT_S);
+    const tS = sending.length ? Math.min(...sending.map((t) => t.latestS)) : Math.max(...this.tracks.map((t) => t.latestS));
     const quats = new Float32Array(12);
-    latest.forEach((q, k) => {
-      quats.set(q!, 4 * k);
-    });
-    // The pose is as of the newest sample (a silent module's last orientation is held).
-    const tS = Math.max(...this.tracks.map((t) => t.latestS));
+    for (const [k, t] of this.tracks.entries()) t.quatAt(tS, quats.subarray(4 * k, 4 * k + 4));
     const rowMs = this.oldestRowMs;
     const backMs = this.oldestRowBackMs;
     const postedMs = this.oldestRowPostedMs;

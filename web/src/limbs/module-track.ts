@@ -59,11 +59,34 @@ export class ModuleTrack {
     return this.receivedS;
   }
 
-  /** The newest orientation, w x y z (undefined when empty). */
-  latestQuat(): Float32Array | undefined {
-    if (!this.count) return undefined;
-    const i = this.index(this.count - 1);
-    return this.q.subarray(4 * i, 4 * i + 4);
+  /** The orientation at page time `tS` into `out` (w x y z): interpolated between the samples
+   * either side (normalised linear interpolation, on the same hemisphere: samples ≈ 10 ms apart
+   * turn little), the newest one after it, the oldest before it. False when the track is empty. */
+  quatAt(tS: number, out: Float32Array): boolean {
+    if (!this.count) return false;
+    // The first sample at or after tS.
+    let lo = 0;
+    let hi = this.count;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (this.t[this.index(mid)] < tS) lo = mid + 1;
+      else hi = mid;
+    }
+    const b = this.index(Math.min(lo, this.count - 1));
+    const a = this.index(Math.max(lo - 1, 0));
+    const span = this.t[b] - this.t[a];
+    const f = span > 0 ? Math.min(1, Math.max(0, (tS - this.t[a]) / span)) : 1;
+    let dot = 0;
+    for (let c = 0; c < 4; c++) dot += this.q[4 * a + c] * this.q[4 * b + c];
+    const sb = dot < 0 ? -f : f;
+    let norm = 0;
+    for (let c = 0; c < 4; c++) {
+      out[c] = (1 - f) * this.q[4 * a + c] + sb * this.q[4 * b + c];
+      norm += out[c] * out[c];
+    }
+    norm = Math.sqrt(norm);
+    for (let c = 0; c < 4; c++) out[c] /= norm;
+    return true;
   }
 
   /** Add a live row (LiveRow layout) that reached the page at `receivedS` (page clock, s);
