@@ -2,6 +2,8 @@ import type { BrowserContext, Page } from 'playwright-core';
 import type { Plugin, PreviewServer, ViteDevServer } from 'vite';
 import type { DeviceBridge } from '../../firmware/qemu/device-bridge.mjs';
 
+export type { DeviceBridge };
+
 export const SCREENSHOT_DIR: string;
 
 export interface App {

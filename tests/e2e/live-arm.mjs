@@ -7,7 +7,7 @@ import { join } from 'node:path';
 import WebSocket from 'ws';
 import { runTool } from '../../scripts/run-tool.mjs';
 import * as fusion from '../../web/src/wasm-pkg/wasm_fusion.js';
-import { quatFromAxisAngle, SIM_OPCODE, simMotionArgs, simPoseArgs } from './harness.mjs';
+import { quatFromAxisAngle, SIM_OPCODE, simMotionArgs, simPoseArgs, startFirmwareBridge } from './harness.mjs';
 
 fusion.initSync({ module: readFileSync(new URL('../../web/src/wasm-pkg/wasm_fusion_bg.wasm', import.meta.url)) });
 
@@ -81,6 +81,37 @@ export async function rockTogether(bridges, indices, peakRateDps, periods = 2) {
 
 /** Rock a module about its x axis (its segment's flexion) at this peak rate, °/s. */
 export const rock = (url, peakRateDps) => simCommandAcked(url, SIM_OPCODE.setMotion, simMotionArgs('rockX', peakRateDps));
+
+/** Three QEMU modules (board ids 1–3: arm, forearm, hand), held still in their arm poses. */
+export async function startArmModules() {
+  const bridges = [];
+  for (let k = 0; k < 3; k++) bridges.push(await startFirmwareBridge({ boardId: k + 1 }));
+  await poseArm(bridges);
+  return bridges;
+}
+
+/** The live limb readout's nine angles ("elbow flexion" → degrees). */
+export async function readoutAngles(page) {
+  // One line per joint: "elbow flexion 12.3°, abduction -0.4°, pronation 0.1°".
+  const lines = await page.$$eval('#limb-readout div', (divs) => divs.map((d) => d.textContent ?? ''));
+  const out = {};
+  for (const line of lines) {
+    const joint = line.split(' ')[0];
+    for (const m of line.slice(joint.length).matchAll(/([a-z ]+?) (-?\d+\.\d)°/g)) out[`${joint} ${m[1].trim()}`] = Number(m[2]);
+  }
+  return out;
+}
+
+/** Largest |angle| of each readout angle over `ms` (read every 50 ms); `derived` adds angles of
+ * its own to each reading (e.g. a sum of two) before the largest are taken. */
+export async function readoutExtremes(page, ms, derived = (a) => a) {
+  const max = {};
+  for (const end = Date.now() + ms; Date.now() < end; ) {
+    for (const [k, v] of Object.entries(derived(await readoutAngles(page)))) max[k] = Math.max(max[k] ?? 0, Math.abs(v));
+    await page.waitForTimeout(50);
+  }
+  return max;
+}
 
 /** Hold each module still in its arm pose. */
 export const poseArm = (bridges) =>

@@ -11,33 +11,16 @@
 // starts from one command sent to all of them at once (`rockTogether`).
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { type App, openApp, SCREENSHOT_DIR, startFirmwareBridge } from './harness.mjs';
-import { poseArm, rockAmplitudeDeg, rockTogether } from './live-arm.mjs';
-
-type Bridge = Awaited<ReturnType<typeof startFirmwareBridge>>;
+import { type App, type DeviceBridge, openApp, SCREENSHOT_DIR } from './harness.mjs';
+import { poseArm, readoutExtremes, rockAmplitudeDeg, rockTogether, startArmModules } from './live-arm.mjs';
 
 describe('guided live limb from three QEMU modules', () => {
   let app: App;
-  const bridges: Bridge[] = [];
+  let bridges: DeviceBridge[] = [];
   const shot = (name: string) => app.page.screenshot({ path: join(SCREENSHOT_DIR, `live-limbs-guided-${name}.png`), fullPage: true });
   const stepText = async (n: number) => (await app.page.textContent(`#limb-steps li[data-step="${n}"]`)) ?? '';
 
-  /** Largest |angle| of each readout angle over `ms` (read every 50 ms). */
-  async function extremes(ms: number): Promise<Record<string, number>> {
-    const max: Record<string, number> = {};
-    for (const end = Date.now() + ms; Date.now() < end; ) {
-      const lines = await app.page.$$eval('#limb-readout div', (divs) => divs.map((d) => d.textContent ?? ''));
-      for (const line of lines) {
-        const joint = line.split(' ')[0];
-        for (const m of line.slice(joint.length).matchAll(/([a-z ]+?) (-?\d+\.\d)°/g)) {
-          const k = `${joint} ${m[1].trim()}`;
-          max[k] = Math.max(max[k] ?? 0, Math.abs(Number(m[2])));
-        }
-      }
-      await app.page.waitForTimeout(50);
-    }
-    return max;
-  }
+  const extremes = (ms: number): Promise<Record<string, number>> => readoutExtremes(app.page, ms);
 
   /** Connect a module as a virtual module and wait until the Live tab lists it. */
   async function connect(k: number): Promise<void> {
@@ -49,8 +32,7 @@ describe('guided live limb from three QEMU modules', () => {
   }
 
   beforeAll(async () => {
-    for (let k = 0; k < 3; k++) bridges.push(await startFirmwareBridge({ boardId: k + 1 }));
-    await poseArm(bridges);
+    bridges = await startArmModules();
     app = await openApp();
   }, 120_000);
   afterAll(async () => {

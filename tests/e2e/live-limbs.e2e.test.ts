@@ -9,44 +9,21 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { runTool } from '../../scripts/run-tool.mjs';
-import { type App, imageDifference, openApp, SCREENSHOT_DIR, startFirmwareBridge, startPacedStream } from './harness.mjs';
-import { alignLiveArm, rockAmplitudeDeg as amplitudeDeg, poseArm, rock } from './live-arm.mjs';
-
-type Bridge = Awaited<ReturnType<typeof startFirmwareBridge>>;
+import { type App, type DeviceBridge, imageDifference, openApp, SCREENSHOT_DIR, startPacedStream } from './harness.mjs';
+import { alignLiveArm, rockAmplitudeDeg as amplitudeDeg, readoutExtremes, rock, startArmModules } from './live-arm.mjs';
 
 type Angles = Record<string, number>;
 
 describe('live limb from three QEMU modules', () => {
   let app: App;
-  const bridges: Bridge[] = [];
+  let bridges: DeviceBridge[] = [];
 
-  /** The readout's nine angles ("elbow flexion" → degrees). */
-  async function angles(): Promise<Angles> {
-    // One line per joint: "elbow flexion 12.3°, abduction -0.4°, pronation 0.1°".
-    const lines = await app.page.$$eval('#limb-readout div', (divs) => divs.map((d) => d.textContent ?? ''));
-    const out: Angles = {};
-    for (const line of lines) {
-      const joint = line.split(' ')[0];
-      for (const m of line.slice(joint.length).matchAll(/([a-z ]+?) (-?\d+\.\d)°/g)) out[`${joint} ${m[1].trim()}`] = Number(m[2]);
-    }
-    return out;
-  }
-
-  /** Largest |angle| of each readout angle over `ms` (read every 50 ms), and of elbow + wrist flexion. */
-  async function extremes(ms: number): Promise<Angles> {
-    const max: Angles = {};
-    for (const end = Date.now() + ms; Date.now() < end; ) {
-      const a = await angles();
-      a['elbow + wrist flexion'] = a['elbow flexion'] + a['wrist flexion'];
-      for (const [k, v] of Object.entries(a)) max[k] = Math.max(max[k] ?? 0, Math.abs(v));
-      await app.page.waitForTimeout(50);
-    }
-    return max;
-  }
+  /** Largest |angle| of each readout angle over `ms`, and of elbow + wrist flexion. */
+  const extremes = (ms: number): Promise<Angles> =>
+    readoutExtremes(app.page, ms, (a: Angles) => ({ ...a, 'elbow + wrist flexion': a['elbow flexion'] + a['wrist flexion'] }));
 
   beforeAll(async () => {
-    for (let k = 0; k < 3; k++) bridges.push(await startFirmwareBridge({ boardId: k + 1 }));
-    await poseArm(bridges);
+    bridges = await startArmModules();
     app = await openApp();
   }, 120_000);
   afterAll(async () => {
