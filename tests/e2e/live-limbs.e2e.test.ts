@@ -146,6 +146,13 @@ describe('live limb from three QEMU modules', () => {
     const poses = Number(await page.getAttribute('body', 'data-limb-live-poses'));
     await page.waitForTimeout(1000);
     expect(Number(await page.getAttribute('body', 'data-limb-live-poses'))).toBeGreaterThan(poses);
+    // Disconnected in the Live tab, the modules leave the list: the live limb starts again (its
+    // tracks would otherwise go on with whichever module is chosen next).
+    await page.click('#tab-live');
+    await page.click('#disconnect');
+    await page.click('#tab-limbs');
+    await page.waitForSelector('body[data-limb-live=idle]', { timeout: 10_000 });
+    expect(await page.textContent('#limb-status')).toContain('modules changed');
     // (The browser logs the virtual module's reconnect attempts.)
     expect(app.consoleErrors.filter((e) => !/WebSocket connection to .* failed/.test(e))).toEqual([]);
   });

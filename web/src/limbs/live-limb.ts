@@ -245,11 +245,15 @@ export class LiveLimb {
     this.segmentNames = o.limb === 'upper' ? ['arm', 'forearm', 'hand'] : ['thigh', 'shank', 'foot'];
     const modules = this.feed.liveModules();
     this.moduleOptions = [['', '—'], ...modules.map((m): [string, string] => [m.key, `${m.name} (${m.linkLabel})`])];
+    const before = [...this.chosenKeys];
     this.chosenKeys.forEach((keep, k) => {
       if (!this.moduleOptions.some(([v]) => v === keep)) this.chosenKeys[k] = '';
       // A fresh view picks the modules in the order they appeared.
       if (!this.chosenKeys[k] && modules[k] && !this.chosenKeys.includes(modules[k].key)) this.chosenKeys[k] = modules[k].key;
     });
+    // A chosen module gone from the list (or replaced by another): its segment's track would go on
+    // with another module's samples, so the tracks and the alignment start again.
+    if (before.some((key, k) => key && key !== this.chosenKeys[k])) this.modulesChanged();
     this.render();
     this.emitSteps();
     setHook('limbLiveModules', modules.length);
