@@ -11,6 +11,10 @@ const repo = resolve(new URL('..', import.meta.url).pathname);
 const cache = join(repo, 'node_modules/.cache/gait-reference');
 /** A detected event this close to a reference event is its match, s. */
 const MATCH_S = 0.15;
+/** A reference event with no other of its kind (same foot) within this long is an isolated step:
+ * a weight shift or a step taken alone after the walk ended, not walking. The gait analysis'
+ * longest stride (`max_stride_s`), s. Such events are counted in the figures and also shown apart. */
+const ISOLATED_S = 2.5;
 
 /** The report of one file and the tool's exit code (1 with a reason when nothing was found). */
 function analyse(csv) {
@@ -38,21 +42,27 @@ function detectedEvents(report) {
 function match(detected, reference) {
   const errorsMs = [];
   let missed = 0;
+  let isolated = 0;
+  let missedIsolated = 0;
   const used = new Set();
   for (const r of reference) {
     let best = -1;
     detected.forEach((d, i) => {
       if (!used.has(i) && Math.abs(d - r) <= MATCH_S && (best < 0 || Math.abs(d - r) < Math.abs(detected[best] - r))) best = i;
     });
-    if (best < 0) missed++;
-    else {
+    const alone = !reference.some((o) => o !== r && Math.abs(o - r) <= ISOLATED_S);
+    if (alone) isolated++;
+    if (best < 0) {
+      missed++;
+      if (alone) missedIsolated++;
+    } else {
       used.add(best);
       errorsMs.push(1000 * (detected[best] - r));
     }
   }
   const [from, to] = [Math.min(...reference) - 0.5, Math.max(...reference) + 0.5];
   const extra = detected.filter((d, i) => !used.has(i) && d >= from && d <= to).length;
-  return { reference: reference.length, errorsMs, missed, extra };
+  return { reference: reference.length, errorsMs, missed, extra, isolated, missedIsolated };
 }
 
 const median = (v) => {
@@ -65,12 +75,19 @@ function summarise(matches) {
   const errorsMs = matches.flatMap((m) => m.errorsMs);
   const reference = matches.reduce((a, m) => a + m.reference, 0);
   const matched = errorsMs.length;
+  const isolated = matches.reduce((a, m) => a + m.isolated, 0);
+  const missedIsolated = matches.reduce((a, m) => a + m.missedIsolated, 0);
+  const inWalks = reference - isolated;
   return {
     reference,
     matched,
     missed: reference - matched,
     extra: matches.reduce((a, m) => a + m.extra, 0),
     foundPct: reference ? (100 * matched) / reference : NaN,
+    isolated,
+    missedIsolated,
+    /** Found among the events that are part of a walk (not isolated steps), %. */
+    foundInWalksPct: inWalks ? (100 * (inWalks - (reference - matched - missedIsolated))) / inWalks : NaN,
     medianAbsMs: median(errorsMs.map(Math.abs)),
     meanMs: mean(errorsMs),
     maxAbsMs: errorsMs.length ? Math.max(...errorsMs.map(Math.abs)) : NaN,
@@ -165,12 +182,12 @@ if (process.argv.includes('--json')) {
   const f = (v, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
   console.log('\nbench:gait-reference — real foot IMUs of other labs against their references (scripts/gait-datasets.mjs)\n');
   console.log(
-    '| dataset | placement (found) | rate Hz | reference | event | events | found % | missed | extra | median abs ms | mean ms | max abs ms |',
+    '| dataset | placement (found) | rate Hz | reference | event | events | found % | missed | extra | isolated (missed) | found % in walks | median abs ms | mean ms | max abs ms |',
   );
-  console.log('|---|---|---|---|---|---|---|---|---|---|---|---|');
+  console.log('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (const r of results) {
     if (r.unavailable) {
-      console.log(`| ${r.name} | ${r.placement} | ${r.rateHz} | ${r.reference} | not available: ${r.unavailable} | | | | | | | |`);
+      console.log(`| ${r.name} | ${r.placement} | ${r.rateHz} | ${r.reference} | not available: ${r.unavailable} | | | | | | | | | |`);
       continue;
     }
     const found = Object.entries(r.placementsFound)
@@ -182,7 +199,7 @@ if (process.argv.includes('--json')) {
     ]) {
       if (!m) continue;
       console.log(
-        `| ${r.name} | ${r.placement} (${found || '–'}) | ${r.rateHz} | ${r.reference} | ${name} | ${m.reference} | ${f(m.foundPct)} | ${m.missed} | ${m.extra} | ${f(m.medianAbsMs)} | ${f(m.meanMs)} | ${f(m.maxAbsMs)} |`,
+        `| ${r.name} | ${r.placement} (${found || '–'}) | ${r.rateHz} | ${r.reference} | ${name} | ${m.reference} | ${f(m.foundPct)} | ${m.missed} | ${m.extra} | ${m.isolated} (${m.missedIsolated}) | ${f(m.foundInWalksPct)} | ${f(m.medianAbsMs)} | ${f(m.meanMs)} | ${f(m.maxAbsMs)} |`,
       );
     }
   }
