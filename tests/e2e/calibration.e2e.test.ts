@@ -259,7 +259,14 @@ describe('calibration wizard with the firmware in QEMU', () => {
       const [r, c] = [Math.floor(i / 3), i % 3];
       return G[3 * r] * INJECTED_GYR[c] + G[3 * r + 1] * INJECTED_GYR[3 + c] + G[3 * r + 2] * INJECTED_GYR[6 + c];
     });
-    const worstGM = Math.max(...GM.map((v, i) => Math.abs(v - (i % 4 === 0 ? 1 : 0))));
+    // G · M is a rotation: the norm fit fixes the accelerometer's frame, to which G aligns the
+    // gyroscope, only up to a small rotation (|a| = 1 g holds in any rotated frame), so G undoes
+    // M's scale and non-orthogonality: (G M)ᵀ (G M) = I.
+    const GMtGM = Array.from({ length: 9 }, (_, i) => {
+      const [r, c] = [Math.floor(i / 3), i % 3];
+      return GM[r] * GM[c] + GM[3 + r] * GM[3 + c] + GM[6 + r] * GM[6 + c];
+    });
+    const worstGM = Math.max(...GMtGM.map((v, i) => Math.abs(v - (i % 4 === 0 ? 1 : 0))));
     // Three known turns of 120° about the sensor's x, y and z axes, streamed by the module: the
     // gyroscope integrated through the stored block (the firmware's calibration_apply: G · (raw −
     // offset)) against what it reads with the offset alone.
@@ -298,23 +305,27 @@ describe('calibration wizard with the firmware in QEMU', () => {
         const d = [0, 1, 2].map((k) => s.raw[k] - gyrOffset[k]);
         return { tS: s.tS, dps: mul(m, d).map((v) => v * dpsPerCount) as V3 };
       });
-    const turnError = (turns: V3[]) => turns.map((v, k) => norm(v.map((x, j) => x / 120 - axes[k][j])) * 100);
+    // Per turn: the sensitivity error along its axis, and the part off the axis (the small
+    // rotation between the calibrated frame and the simulator's body axes, see G · M above).
+    const turnError = (turns: V3[]) => turns.map((v, k) => (dot(v, axes[k]) / 120 - 1) * 100);
+    const offAxis = (turns: V3[]) => turns.map((v, k) => (norm(v.map((x, j) => x - dot(v, axes[k]) * axes[k][j])) / 120) * 100);
     const calibratedTurns = integratedTurnsDeg(rates(G));
     const rawTurns = integratedTurnsDeg(rates([1, 0, 0, 0, 1, 0, 0, 0, 1]));
     expect(calibratedTurns.length, `${streamed.length} samples`).toBe(3);
     expect(rawTurns.length).toBe(3);
     const calibratedPct = turnError(calibratedTurns);
     const rawPct = turnError(rawTurns);
-    const along = (turns: V3[]) => turns.map((v, k) => ((dot(v, axes[k]) / 120 - 1) * 100).toFixed(2)).join('/');
     const fixed = (v: number[], digits: number) => v.map((x) => x.toFixed(digits)).join('/');
     console.log(
       `calibration e2e, gyroscope: shown sensitivity ${shownPct.join('/')} % (injected ${fixed(sensitivityPct(INJECTED_GYR), 2)} %); ` +
-        `stored G · M within ${worstGM.toFixed(4)} of I; 120° turns about x/y/z, |∫ω − θa| / θ: ${fixed(calibratedPct, 3)} % ` +
-        `with the block (along the axis ${along(calibratedTurns)} %), ${fixed(rawPct, 2)} % with the offset alone (along ${along(rawTurns)} %)`,
+        `(G·M)ᵀ(G·M) within ${worstGM.toFixed(4)} of I; 120° turns about x/y/z, sensitivity along the axis ${fixed(calibratedPct, 3)} % ` +
+        `with the block, ${fixed(rawPct, 2)} % with the offset alone; off the axis ${fixed(offAxis(calibratedTurns), 2)} % ` +
+        `(${fixed(offAxis(rawTurns), 2)} % uncalibrated)`,
     );
     expect(worstGM).toBeLessThan(0.003);
-    for (const [k, e] of calibratedPct.entries()) expect(e, `turn about axis ${k}: ${calibratedPct} %`).toBeLessThan(0.3);
-    for (const [k, e] of rawPct.entries()) expect(e, `turn about axis ${k} uncalibrated: ${rawPct} %`).toBeGreaterThan(2);
+    for (const [k, e] of calibratedPct.entries()) expect(Math.abs(e), `turn about axis ${k}: ${calibratedPct} %`).toBeLessThan(0.3);
+    for (const [k, e] of rawPct.entries()) expect(Math.abs(e), `turn about axis ${k} uncalibrated: ${rawPct} %`).toBeGreaterThan(1.5);
+    for (const e of offAxis(calibratedTurns)) expect(e, `off the axis: ${offAxis(calibratedTurns)} %`).toBeLessThan(1);
 
     // Restarted, the module still uses it (the QEMU image keeps its store in RAM across a reset).
     await sendToDevice(bridge.url, fusion.encodeSimpleCommand(seq++ & 0xff, 'reboot'));
