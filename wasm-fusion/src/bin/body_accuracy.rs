@@ -5,9 +5,10 @@
 //! `npm run bench:body -- --walk-csv FILE.csv [RATE_HZ] [slow|normal|fast] [foot|shank]` writes
 //! one synthetic walk of a foot (default) or shank module as the CSV `npm run gait` reads, with
 //! its true events on stderr;
-//! `npm run bench:body -- --limb-csv DIR [upper|lower]` writes a simulated three-module limb
-//! session (protocol: reference pose 0–3 s, one flexion per joint, free movement) as three CSV
-//! files in the BROAD layout, named after the segments.
+//! `npm run bench:body -- --limb-csv DIR [upper|lower] [MOVEMENT_S]` writes a simulated
+//! three-module limb session (protocol: reference pose 0–3 s, one flexion per joint, free
+//! movement of MOVEMENT_S, default 12 s) as three CSV files in the BROAD layout, named after the
+//! segments.
 
 use wasm_fusion::body::gait_events::Segment;
 use wasm_fusion::body::segment_chain::{Limb, Side};
@@ -145,8 +146,8 @@ fn main() {
     if args.first().map(String::as_str) == Some("--limb-csv") {
         let dir = std::path::PathBuf::from(args.get(1).map_or(".", String::as_str));
         let limb = if args.get(2).map(String::as_str) == Some("upper") { Limb::Upper } else { Limb::Lower };
-        let sim =
-            simulate_limb(&LimbSimSettings { movement_s: 12.0, ..LimbSimSettings::new(limb, Side::Right, 100.0, 21) });
+        let movement_s = args.get(3).map_or(Ok(12.0), |a| a.parse::<f64>()).expect("MOVEMENT_S: seconds");
+        let sim = simulate_limb(&LimbSimSettings { movement_s, ..LimbSimSettings::new(limb, Side::Right, 100.0, 21) });
         std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
         for (k, name) in limb.segment_names().iter().enumerate() {
             let path = dir.join(format!("{}_{name}.csv", k + 1));

@@ -147,6 +147,11 @@ impl OnlineHingeHeading {
         Self { settings, j_p, j_d, sum: (0.0, 0.0), count: 0.0, delta: initial_rad, rating: 0.0 }
     }
 
+    /// The offset last estimated, rad (`None` before the first).
+    pub fn offset_rad(&self) -> Option<f64> {
+        self.delta
+    }
+
     /// Add one sample `dt_s` after the previous one; returns the offset, rad, if known.
     pub fn update(&mut self, dt_s: f64, q_p: &Orientation, q_d: &Orientation) -> Option<f64> {
         let tau = 0.5 * self.settings.window_s;

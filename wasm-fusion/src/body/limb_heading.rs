@@ -8,7 +8,10 @@
 //!    Laidig et al. 2019): its flexion axis in the thigh (upper arm), its axial-rotation
 //!    (pronation) axis in the shank (forearm), and its heading from their constraints; the
 //!    hinge model stays where that fit fails (`LimbHeadingSettings::two_dof` off, too little
-//!    movement).
+//!    movement). The ankle (wrist) likewise, its second axis the inversion (deviation) axis
+//!    fixed in the foot (hand), where its hinge explains less than 80 % of the relative
+//!    rotation and the 2-DoF model at least `min_axis_share`; its segment frame stays the
+//!    hinge's.
 //! 2. **Relative heading** (`hinge_heading`, Laidig et al. 2017): the turn about the vertical
 //!    taking the shank module's earth frame onto the thigh module's, and the foot's onto the
 //!    shank's, per sample. Applied to the modules' orientations, all three share the thigh
@@ -44,6 +47,9 @@ use super::two_dof_joint::{identify_two_dof_axes, two_dof_offsets, OnlineTwoDofH
 use crate::json::Json;
 use crate::orientation::Orientation;
 
+/// Per sample a heading offset, rad, and its rating (0–1).
+type Offsets = (Vec<f64>, Vec<f64>);
+
 /// One module of the limb on the common time axis.
 #[derive(Clone, Copy, Debug)]
 pub struct ModuleInput<'a> {
@@ -70,6 +76,13 @@ pub struct LimbHeadingSettings {
     pub two_dof: bool,
     /// Least mean `|a_h| |b_h|` of the 2-DoF constraint's window for an estimate (0–1).
     pub two_dof_min_rating: f64,
+    /// The ankle (wrist) becomes a 2-DoF joint only where its hinge axis explains less than
+    /// this share of the relative rotation (0–1; 0: never, above 1: whenever the 2-DoF fit
+    /// holds). Where the hinge nearly holds, its heading is the better one: the 2-DoF fit's
+    /// extra axis then mostly absorbs soft tissue and the unmodelled axial turn (on the
+    /// simulated wrist, hinge share 0.89, every wrist angle came out 0.2–0.6° worse with the
+    /// 2-DoF model on both seed sets; on the ankle, share 0.72–0.74, its rotation 1–2° better).
+    pub two_dof_distal_below_hinge_share: f64,
 }
 
 impl Default for LimbHeadingSettings {
@@ -80,6 +93,7 @@ impl Default for LimbHeadingSettings {
             score_step_s: 0.05,
             two_dof: true,
             two_dof_min_rating: 0.1,
+            two_dof_distal_below_hinge_share: 0.8,
         }
     }
 }
@@ -136,8 +150,9 @@ pub struct JointAxes {
     /// The flexion direction was settled by the joint's own flexion window (it flexed there).
     pub direction_from_flexion: bool,
     /// The 2-DoF model in force (`two_dof_joint`): then `proximal` is the signed flexion axis
-    /// (the proximal segment's z) and `distal` the signed second axis (the distal segment's y,
-    /// its long axis), and the heading comes from the 2-DoF constraints.
+    /// (for joint 1 the proximal segment's z) and `distal` the signed second axis (joint 1: the
+    /// distal segment's y, its long axis; joint 2: its x, the anterior axis), and the heading
+    /// comes from the 2-DoF constraints.
     pub two_dof: Option<TwoDofAxes>,
 }
 
@@ -193,7 +208,8 @@ impl ConstrainedLimb {
         // 1–2: axes and raw offsets of joints 1 and 2 (module k against module k − 1).
         let mut raw_axes: [Option<HingeAxes>; 3] = [None; 3];
         let mut raw_delta: [Option<(Vec<f64>, Vec<f64>)>; 3] = [None, None, None];
-        let mut two_dof_axes: Option<TwoDofAxes> = None;
+        // The 2-DoF fits (knee/elbow, ankle/wrist) and their offsets, beside the hinge ones.
+        let mut two_dof_fit: [Option<(TwoDofAxes, Offsets)>; 3] = [None, None, None];
         for k in 1..3 {
             // Seel's fit needs both segments moving against each other: a joint flexing alone
             // (the proximal module still) leaves the proximal axis undetermined, so the fit
@@ -232,26 +248,27 @@ impl ConstrainedLimb {
             }
             raw_axes[k] = Some(axes);
             raw_delta[k] = d;
-            // The knee (elbow) as a 2-DoF joint: flexion, then the distal segment's turn about
-            // its long axis (`two_dof_joint`), started from the hinge fit's axes.
-            if k == 1 && settings.two_dof {
+            // The joint as a 2-DoF joint (`two_dof_joint`), started from the hinge fit's axes:
+            // knee (elbow) flexion then the distal segment's turn about its long axis; ankle
+            // (wrist) flexion then inversion (ulnar deviation) about the foot's (hand's)
+            // anterior axis.
+            if settings.two_dof {
                 let (u, v) = super::two_dof_joint::square_directions(&axes.distal);
-                let prox = (&modules[0].orientation[w2.clone()], &modules[0].gyr_rad_s[w2.clone()]);
-                let dist = (&modules[1].orientation[w2.clone()], &modules[1].gyr_rad_s[w2.clone()]);
+                let prox = (&modules[k - 1].orientation[w2.clone()], &modules[k - 1].gyr_rad_s[w2.clone()]);
+                let dist = (&modules[k].orientation[w2.clone()], &modules[k].gyr_rad_s[w2.clone()]);
                 let starts_d = [u, v, (u + v).normalize(), (u - v).normalize()];
                 if let Some(two) = identify_two_dof_axes(&t_s[w2.clone()], prox, dist, (&[axes.proximal], &starts_d)) {
                     let full = two_dof_offsets(
                         &t_s[r0..],
-                        (&modules[0].orientation[r0..], &modules[0].gyr_rad_s[r0..]),
-                        (&modules[1].orientation[r0..], &modules[1].gyr_rad_s[r0..]),
+                        (&modules[k - 1].orientation[r0..], &modules[k - 1].gyr_rad_s[r0..]),
+                        (&modules[k].orientation[r0..], &modules[k].gyr_rad_s[r0..]),
                         &two,
                         settings.heading.window_s,
                         settings.two_dof_min_rating,
                     );
                     if let Some((delta, rating)) = full {
                         let pad = |v: Vec<f64>| std::iter::repeat_n(v[0], r0).chain(v).collect::<Vec<f64>>();
-                        two_dof_axes = Some(two);
-                        raw_delta[k] = Some((pad(delta), pad(rating)));
+                        two_dof_fit[k] = Some((two, (pad(delta), pad(rating))));
                     }
                 }
             }
@@ -277,6 +294,10 @@ impl ConstrainedLimb {
         // 3–4 for joint 1: the four sign choices (ranked by the joint's own flexion window when
         // given, then by the range of motion).
         let flexion_window = flexion_windows_s.map(|w| index_range(t_s, w[1])).filter(|w| !w.is_empty());
+        let two_dof_axes = two_dof_fit[1].as_ref().map(|f| f.0);
+        if let Some((_, d)) = two_dof_fit[1].take() {
+            raw_delta[1] = Some(d);
+        }
         let mut session = LimbSession::from_reference_pose(chain.clone(), facing_rad, [&q0[reference.clone()]; 3])?;
         let mut q1 = modules[1].orientation.to_vec();
         let mut ref1 = mean_at_reference(&q1);
@@ -396,6 +417,60 @@ impl ConstrainedLimb {
                 offsets[2] = best.3.clone();
                 q2 = best.4.clone();
                 ref2 = best.5;
+            }
+        }
+        // Joint 2 as a 2-DoF joint where its fit holds: the heading from the 2-DoF constraints
+        // (unique: no flip by π is open). The segment frame stays the hinge's (its z the hinge
+        // fit's distal axis, signed along the proximal one in the reference pose; y the vertical
+        // of the reference pose, so the angles are 0 there): a frame built on the 2-DoF fit's
+        // second axis tilts with that axis' error (which absorbs the unmodelled axial
+        // rotation and soft tissue) and offsets the flexion by 2–4° (measured). The second
+        // axis is reported pointing anterior in the reference pose. The axis quality (the share
+        // of the relative rotation in the plane of the two axes) must reach `min_axis_share`,
+        // else the hinge stays.
+        if let (Some(hinge), Some((two, (delta, rating)))) = (axes_in_force[2], two_dof_fit[2].take()) {
+            let zp = two.proximal * if two.proximal.dot(&hinge.proximal) < 0.0 { -1.0 } else { 1.0 };
+            let off: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d).collect();
+            let q = corrected(2, &off);
+            let r2 = mean_at_reference(&q);
+            // In the distal sensor frame at the reference pose: the flexion axis (to the right)
+            // and up; anterior = up × right.
+            let right = r2.inverse() * (ref1 * zp);
+            let anterior = (r2.inverse() * Vector3::z()).cross(&right);
+            let xd = two.distal * if two.distal.dot(&anterior) < 0.0 { -1.0 } else { 1.0 };
+            let hd = hinge.axes.distal
+                * if (r2 * hinge.axes.distal).dot(&(ref1 * hinge.proximal)) < 0.0 { -1.0 } else { 1.0 };
+            if let Some(a2) = align_with_signed_axis(&r2, &body, &hd) {
+                let a1 = session.alignments[1];
+                let segs = |i: usize| [a1.segment_to_body(&body, &q1[i]), a2.segment_to_body(&body, &q[i])];
+                let candidate = JointAxes {
+                    axes: hinge.axes,
+                    proximal: zp,
+                    distal: xd,
+                    in_range_share: in_range_share(limb, chain.side, 2, &scored, segs),
+                    next_best_share: 0.0,
+                    direction_from_flexion: false,
+                    two_dof: Some(two),
+                };
+                let w = index_range(t_s, after_reference);
+                let quality = axis_share(&q1, &q, &modules, 2, w.clone(), &candidate);
+                let hinge_share = axis_share(&q1, &q2, &modules, 2, w, &hinge);
+                if hinge_share >= settings.two_dof_distal_below_hinge_share {
+                    // The hinge holds: it stays (see `two_dof_distal_below_hinge_share`).
+                } else if quality >= settings.min_axis_share {
+                    axes_in_force[2] = Some(candidate);
+                    session.alignments[2] = a2;
+                    offsets[2] = off;
+                    q2 = q;
+                    ref2 = r2;
+                    raw_delta[2] = Some((delta, rating));
+                } else {
+                    warnings.push(format!(
+                        "{}: the 2-DoF model explains only {:.0} % of the relative rotation: the hinge constraint stays",
+                        joint_names[2],
+                        100.0 * quality
+                    ));
+                }
             }
         }
         if axes_in_force[2].is_none() {
@@ -658,6 +733,20 @@ impl OnlineLimbHeading {
             own[k] = match &mut self.trackers[k] {
                 Some(JointTracker::Hinge(t)) => t.update(dt_s, &raw[k - 1], &raw[k]),
                 Some(JointTracker::TwoDof(t)) => t.update(dt_s, &raw[k - 1], &gyr_rad_s[k - 1], &raw[k], &gyr_rad_s[k]),
+                None => None,
+            }
+            .unwrap_or(self.fixed[k]);
+        }
+        [raw[0], yaw(own[1]) * raw[1], yaw(own[1] + own[2]) * raw[2]]
+    }
+
+    /// The corrected orientations with the trackers' current offsets (no new sample for them).
+    pub fn current(&self, raw: &[Orientation; 3]) -> [Orientation; 3] {
+        let mut own = [0.0; 3];
+        for k in 1..3 {
+            own[k] = match &self.trackers[k] {
+                Some(JointTracker::Hinge(t)) => t.offset_rad(),
+                Some(JointTracker::TwoDof(t)) => t.offset_rad(),
                 None => None,
             }
             .unwrap_or(self.fixed[k]);

@@ -439,6 +439,11 @@ impl OnlineTwoDofHeading {
         Self { axes, window_s, min_rating, moment: Matrix3::zeros(), weight: 0.0, count: 0.0, delta: initial_rad }
     }
 
+    /// The offset last estimated, rad (`None` before the first).
+    pub fn offset_rad(&self) -> Option<f64> {
+        self.delta
+    }
+
     /// Add one sample `dt_s` after the previous one; returns the offset, rad, if known.
     pub fn update(
         &mut self,

@@ -167,16 +167,20 @@ impl ConstrainedAccuracy {
     }
 }
 
-/// Simulate, fuse each module with `filter` (`robust`: 9D, `robust_imu`: 6D), align and
-/// correct with the hinge constraints (axes from the whole movement after the reference pose),
-/// compare with the true angles.
-pub fn constrained_limb_accuracy(settings: &LimbSimSettings, filter: &str) -> Result<ConstrainedAccuracy, String> {
-    let sim = simulate_limb(settings);
+/// The three modules of a simulated limb fused with `filter`: orientations, gyroscopes (rad/s)
+/// and, per sample, whether the filter held its heading to the magnetometer.
+pub struct FusedLimb {
+    pub tracks: [Vec<Orientation>; 3],
+    pub gyr: [Vec<[f64; 3]>; 3],
+    pub mag_in_use: [Vec<bool>; 3],
+}
+
+pub fn fused_limb(sim: &SimulatedLimb, filter: &str) -> Result<FusedLimb, String> {
     let n = sim.t_s.len();
     let mut tracks: [Vec<Orientation>; 3] = Default::default();
     let mut mag_in_use: [Vec<bool>; 3] = Default::default();
     for k in 0..3 {
-        let out = fuse(&sim, k, filter)?;
+        let out = fuse(sim, k, filter)?;
         tracks[k] = (0..out.len()).map(|i| out.orientation(i)).collect();
         mag_in_use[k] = out.flags.iter().map(|f| f & (flags::MAG_DISTURBED | flags::MAG_UNUSED) == 0).collect();
     }
@@ -184,6 +188,16 @@ pub fn constrained_limb_accuracy(settings: &LimbSimSettings, filter: &str) -> Re
         let g = &sim.modules[k].gyr_rad_s;
         (0..n).map(|i| [g[3 * i] as f64, g[3 * i + 1] as f64, g[3 * i + 2] as f64]).collect()
     });
+    Ok(FusedLimb { tracks, gyr, mag_in_use })
+}
+
+/// Simulate, fuse each module with `filter` (`robust`: 9D, `robust_imu`: 6D), align and
+/// correct with the hinge constraints (axes from the whole movement after the reference pose),
+/// compare with the true angles.
+pub fn constrained_limb_accuracy(settings: &LimbSimSettings, filter: &str) -> Result<ConstrainedAccuracy, String> {
+    let sim = simulate_limb(settings);
+    let n = sim.t_s.len();
+    let FusedLimb { tracks, gyr, mag_in_use } = fused_limb(&sim, filter)?;
     let modules =
         [0, 1, 2].map(|k| ModuleInput { orientation: &tracks[k], gyr_rad_s: &gyr[k], mag_in_use: &mag_in_use[k] });
     let (r0, r1) = sim.protocol.reference_s;
@@ -271,6 +285,68 @@ mod tests {
     /// the axes' signs come out either way): 6-axis modules and a turning field, the knee
     /// flexion within 3° RMS and never mirrored, the knee's and ankle's heading from the
     /// constraint, the hip's source named.
+    /// The live path (`ConstrainedLimb::online` from an analysis of the first minute of
+    /// movement, then one causal update per sample) against the offline one (the whole session,
+    /// centred windows): a 6-axis leg and a 6-axis arm indoors, three minutes; both compared
+    /// with the true angles over the last two.
+    #[test]
+    fn body_online_constrained_heading_follows_the_offline_one() {
+        for (limb, seed) in [(Limb::Lower, 901), (Limb::Upper, 902)] {
+            let mut settings = LimbSimSettings::indoor_session(limb, Side::Right, 100.0, seed);
+            settings.movement_s = 180.0;
+            let sim = simulate_limb(&settings);
+            let FusedLimb { tracks, gyr, mag_in_use } = fused_limb(&sim, "robust_imu").unwrap();
+            let n = sim.t_s.len();
+            let (r0, r1) = sim.protocol.reference_s;
+            let split = sim.t_s.partition_point(|&t| t < sim.protocol.movement_s.0 + 60.0);
+            let analyse = |m: usize| {
+                let modules = [0, 1, 2].map(|k| ModuleInput {
+                    orientation: &tracks[k][..m],
+                    gyr_rad_s: &gyr[k][..m],
+                    mag_in_use: &mag_in_use[k][..m],
+                });
+                let s = sim.chain.clone();
+                ConstrainedLimb::analyse(
+                    s,
+                    settings.facing_rad,
+                    &sim.t_s[..m],
+                    modules,
+                    (r0 + 1.0, r1 - 0.2),
+                    None,
+                    LimbHeadingSettings::default(),
+                )
+                .unwrap()
+            };
+            let offline = analyse(n);
+            let live = analyse(split);
+            let sources = |l: &ConstrainedLimb| l.joints.iter().map(|j| j.source.clone()).collect::<Vec<_>>();
+            assert_eq!(sources(&live), sources(&offline), "{limb:?}: the same source per joint");
+            assert!(live.joints[1].source.contains("constraint") && live.joints[2].source.contains("constraint"));
+            let last = split - 1;
+            let mut online = live.online([&tracks[0][last], &tracks[1][last], &tracks[2][last]]);
+            let (mut sq_on, mut sq_off, mut count) = ([0.0; 9], [0.0; 9], 0);
+            for i in split..n {
+                let raw = [tracks[0][i], tracks[1][i], tracks[2][i]];
+                let corrected = online.update(sim.t_s[i] - sim.t_s[i - 1], &raw, &[gyr[0][i], gyr[1][i], gyr[2][i]]);
+                let on = limb_angles_deg(limb, Side::Right, &live.session.segments(&corrected));
+                let off = limb_angles_deg(limb, Side::Right, &offline.segments_at([&raw[0], &raw[1], &raw[2]], i));
+                for j in 0..9 {
+                    let wrap = |d: f64| d - 360.0 * (d / 360.0).round();
+                    sq_on[j] += wrap(on[j] - sim.angles_deg[i][j]).powi(2);
+                    sq_off[j] += wrap(off[j] - sim.angles_deg[i][j]).powi(2);
+                }
+                count += 1;
+            }
+            let rms = |s: [f64; 9]| s.map(|v| (v / count as f64).sqrt());
+            let (on, off) = (rms(sq_on), rms(sq_off));
+            // Joints 1 and 2 (their heading from the constraints); the root's drifts alike in both.
+            for j in 3..9 {
+                assert!(on[j] <= off[j] + 1.5, "{limb:?} angle {j}: online {:.2}° RMS, offline {:.2}°", on[j], off[j]);
+            }
+            assert!(on[3] < 3.0, "{limb:?}: middle joint flexion online {:.2}° RMS", on[3]);
+        }
+    }
+
     #[test]
     fn body_constrained_knee_flexion_right_for_any_mounting() {
         use crate::testkit::limb_simulation::FieldModel;

@@ -15,7 +15,7 @@ use crate::body::foot_placement::Placement;
 use crate::body::gait_analysis::{analyse_gait, GaitAnalysis};
 use crate::body::gait_events::{GaitEventSettings, Segment};
 use crate::body::joint_angles::{angle_names, limb_angles_deg};
-use crate::body::limb_heading::{ConstrainedLimb, LimbHeadingSettings, ModuleInput};
+use crate::body::limb_heading::{ConstrainedLimb, LimbHeadingSettings, ModuleInput, OnlineLimbHeading};
 use crate::body::limb_session::{LimbSession, ModuleSample};
 use crate::body::opensim_export::segments_sto;
 use crate::body::segment_chain::{Limb, SegmentChain, Side};
@@ -289,6 +289,51 @@ pub fn analyse_constrained_limb(
     at_s: &[f64],
     tracks: &ModuleTracks,
 ) -> Result<LimbTrackJs, JsError> {
+    let a = constrained_limb(
+        limb_name,
+        side,
+        height_m,
+        facing_deg,
+        (from_s, to_s),
+        flexions_s,
+        find_flexions,
+        lengths_m,
+        at_s,
+        tracks,
+    )?;
+    let q = &a.orientation;
+    let segments: Vec<[Orientation; 3]> =
+        (0..at_s.len()).map(|i| a.limb.segments_at([&q[0][i], &q[1][i], &q[2][i]], i)).collect();
+    Ok(LimbTrackJs {
+        t_s: at_s.to_vec(),
+        chain: a.limb.session.chain.clone(),
+        segments,
+        heading_report: Some(a.report.pretty()),
+    })
+}
+
+/// A constrained limb over recorded tracks: the analysis, the modules' orientations at `at_s`
+/// and the report (with the flexion windows used).
+struct ConstrainedAnalysis {
+    limb: ConstrainedLimb,
+    orientation: [Vec<Orientation>; 3],
+    report: Json,
+}
+
+/// What `analyseConstrainedLimb` and `startLiveConstrainedLimb` share.
+#[allow(clippy::too_many_arguments)] // the two exported calls' settings
+fn constrained_limb(
+    limb_name: &str,
+    side: &str,
+    height_m: f64,
+    facing_deg: f64,
+    reference_s: (f64, f64),
+    flexions_s: &[f64],
+    find_flexions: bool,
+    lengths_m: &[f64],
+    at_s: &[f64],
+    tracks: &ModuleTracks,
+) -> Result<ConstrainedAnalysis, JsError> {
     let side = Side::parse(side).ok_or_else(|| err(format!("unknown side '{side}' (left or right)")))?;
     if !(height_m > 0.5 && height_m < 2.5) {
         return Err(err(format!("body height {height_m} m is not plausible (0.5–2.5 m)")));
@@ -319,7 +364,7 @@ pub fn analyse_constrained_limb(
             facing_deg.to_radians(),
             at_s,
             modules,
-            (from_s, to_s),
+            reference_s,
             windows,
             LimbHeadingSettings::default(),
         )
@@ -338,7 +383,7 @@ pub fn analyse_constrained_limb(
                 limb,
                 at_s,
                 [&with_gyr[0][..], &with_gyr[1][..], &with_gyr[2][..]],
-                &FlexionSearch::from(to_s),
+                &FlexionSearch::from(reference_s.1),
             )
             .map_err(|e| not_found = Some(e))
             .ok()
@@ -351,14 +396,129 @@ pub fn analyse_constrained_limb(
         constrained = analyse(windows)?;
     }
     constrained.warnings.extend(not_found);
-    let segments: Vec<[Orientation; 3]> = (0..at_s.len())
-        .map(|i| constrained.segments_at([&orientation[0][i], &orientation[1][i], &orientation[2][i]], i))
-        .collect();
     let mut report = constrained.report_json();
     if let (Json::Obj(fields), Some(w)) = (&mut report, windows) {
         fields.push(("flexion_windows_s".into(), Json::Arr(w.iter().map(|&(a, b)| Json::nums(&[a, b])).collect())));
     }
-    Ok(LimbTrackJs { t_s: at_s.to_vec(), chain, segments, heading_report: Some(report.pretty()) })
+    Ok(ConstrainedAnalysis { limb: constrained, orientation, report })
+}
+
+/// The live limb with the constrained heading (the file analysis' method, `body::limb_heading`):
+/// the recent tracks (the reference pose `from_s`–`to_s` and the movement since, at the times
+/// `at_s`) analysed as by `analyseConstrainedLimb`, then the causal heading trackers
+/// (`ConstrainedLimb::online`) go on from the last of them, one `update` per new sample of the
+/// three modules. `flexions_s` empty or six values as there.
+#[wasm_bindgen(js_name = startLiveConstrainedLimb)]
+#[allow(clippy::too_many_arguments)] // one call from the live limb, every argument a setting
+pub fn start_live_constrained_limb(
+    limb_name: &str,
+    side: &str,
+    height_m: f64,
+    facing_deg: f64,
+    from_s: f64,
+    to_s: f64,
+    flexions_s: &[f64],
+    lengths_m: &[f64],
+    at_s: &[f64],
+    tracks: &ModuleTracks,
+) -> Result<LiveConstrainedLimbJs, JsError> {
+    let a = constrained_limb(
+        limb_name,
+        side,
+        height_m,
+        facing_deg,
+        (from_s, to_s),
+        flexions_s,
+        false,
+        lengths_m,
+        at_s,
+        tracks,
+    )?;
+    let last = at_s.len() - 1;
+    let q = &a.orientation;
+    let online = a.limb.online([&q[0][last], &q[1][last], &q[2][last]]);
+    let segments = a.limb.segments_at([&q[0][last], &q[1][last], &q[2][last]], last);
+    Ok(LiveConstrainedLimbJs { report: a.report.pretty(), limb: a.limb, online, last_t_s: at_s[last], segments })
+}
+
+/// A live limb whose heading comes from its joints' constraints (`startLiveConstrainedLimb`).
+#[wasm_bindgen]
+pub struct LiveConstrainedLimbJs {
+    limb: ConstrainedLimb,
+    online: OnlineLimbHeading,
+    report: String,
+    /// Time of the last sample the trackers saw, s.
+    last_t_s: f64,
+    /// The segments of the last update.
+    segments: [Orientation; 3],
+}
+
+#[wasm_bindgen]
+impl LiveConstrainedLimbJs {
+    /// One new sample of the three modules at `t_s` (the clock of `at_s`): orientations
+    /// `quats_wxyz` (12 values, w x y z each, sensor-to-ENU) and gyroscopes `gyr_rad_s` (9).
+    /// A sample not after the last one changes no tracker (the pose is still drawn from it).
+    pub fn update(&mut self, t_s: f64, quats_wxyz: &[f32], gyr_rad_s: &[f32]) -> Result<(), JsError> {
+        if quats_wxyz.len() != 12 || gyr_rad_s.len() != 9 {
+            return Err(err("three orientations (w x y z each) and three gyroscopes (x y z each) are needed"));
+        }
+        let q: [Orientation; 3] = [0, 1, 2].map(|k| {
+            let v = &quats_wxyz[4 * k..4 * k + 4];
+            Orientation::from_quaternion(nalgebra::Quaternion::new(v[0] as f64, v[1] as f64, v[2] as f64, v[3] as f64))
+        });
+        let g: [[f64; 3]; 3] = [0, 1, 2].map(|k| [0, 1, 2].map(|c| gyr_rad_s[3 * k + c] as f64));
+        if q.iter().any(|o| !o.coords.iter().all(|c| c.is_finite())) || g.iter().flatten().any(|c| !c.is_finite()) {
+            return Err(err("a live sample is not finite"));
+        }
+        let corrected = if t_s > self.last_t_s {
+            let dt_s = t_s - self.last_t_s;
+            self.last_t_s = t_s;
+            self.online.update(dt_s, &q, &g)
+        } else {
+            self.online.current(&q)
+        };
+        self.segments = self.limb.session.segments(&corrected);
+        Ok(())
+    }
+
+    /// Nine joint angles of the last update, degrees (order of `jointAngleNames`).
+    #[wasm_bindgen(js_name = anglesDeg)]
+    pub fn angles_deg(&self) -> Vec<f32> {
+        let c = &self.limb.session.chain;
+        limb_angles_deg(c.limb, c.side, &self.segments).iter().map(|&v| v as f32).collect()
+    }
+
+    /// Root, two joints and distal end of the last update: 12 values, m, body frame.
+    #[wasm_bindgen(js_name = jointPositionsM)]
+    pub fn joint_positions_m(&self) -> Vec<f32> {
+        self.limb
+            .session
+            .chain
+            .joint_positions(&self.segments)
+            .iter()
+            .flat_map(|p| [p.x as f32, p.y as f32, p.z as f32])
+            .collect()
+    }
+
+    /// Per joint (proximal first) the heading source in force ("2-DoF constraint", "hinge
+    /// constraint", "magnetometer", "gyroscope", …) as in the report.
+    #[wasm_bindgen(js_name = headingSources)]
+    pub fn heading_sources(&self) -> Vec<String> {
+        self.limb.joints.iter().map(|j| j.source.clone()).collect()
+    }
+
+    /// Per joint: its angles can be trusted (a constraint that holds, or an undisturbed
+    /// magnetometer).
+    #[wasm_bindgen(js_name = headingTrusted)]
+    pub fn heading_trusted(&self) -> Vec<u8> {
+        self.limb.joints.iter().map(|j| j.trusted as u8).collect()
+    }
+
+    /// The analysis' report, as `LimbTrackJs.headingReportJson` gives it.
+    #[wasm_bindgen(js_name = headingReportJson)]
+    pub fn heading_report_json(&self) -> String {
+        self.report.clone()
+    }
 }
 
 /// Segment orientations of a limb over time, and what follows from them.

@@ -14,9 +14,11 @@ export interface LimbDemo {
   files: string[];
   /** The simulated subject's facing direction, ° counter-clockwise from east (LimbSimSettings). */
   facingDeg: number;
-  /** Where the relative heading comes from: the simulated arm's elbow pronates ±35°, which the
-   * 1-DoF hinge constraint cannot follow (docs/body.md), so its modules' own (undisturbed 9D)
-   * headings are used. */
+  /** Where the relative heading comes from. The arm's modules are 9-axis in the simulator's
+   * undisturbed field, so their own headings hold and the arm shows the other method, the static
+   * pose refined by one flexion per joint; the leg shows the heading from the joints (their
+   * constraints, docs/body.md). The constraints would hold on the arm too (its elbow, which
+   * pronates ±35°, is a 2-DoF joint since the hinge could not follow it). */
   heading: LimbOptions['heading'];
 }
 

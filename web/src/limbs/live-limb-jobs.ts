@@ -5,6 +5,7 @@
 import type * as Limbs from '../wasm-pkg-limbs/wasm_fusion.js';
 import { gaitOfTrack, jointNames, moduleTracks, newLimbSession } from './limb-jobs';
 import type { GaitData, LimbOptions, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
+import { LiveConstrainedHeading } from './live-constrained-heading';
 import type { TrackWindow } from './module-track';
 
 type LimbsModule = typeof Limbs;
@@ -12,8 +13,12 @@ type LimbsModule = typeof Limbs;
 export class LiveLimbJobs {
   private session?: Limbs.LimbSessionJs;
   private readonly at = new Float64Array(1);
+  /** The heading from the joints, once the limb has moved (`live-constrained-heading`). */
+  readonly heading: LiveConstrainedHeading;
 
-  constructor(private readonly wasm: LimbsModule) {}
+  constructor(private readonly wasm: LimbsModule) {
+    this.heading = new LiveConstrainedHeading(wasm);
+  }
 
   /** Align from the tracks (segment order, one clock). A failed alignment keeps the previous one. */
   align(options: LimbOptions, tracks: [TrackWindow, TrackWindow, TrackWindow]): LiveLimbAlignment {

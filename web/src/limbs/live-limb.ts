@@ -13,6 +13,7 @@ import { byId } from '../shared/dom';
 import { setHook } from '../shared/test-hooks';
 import type { WorkerClient } from '../shared/worker-client';
 import type { GaitData, LimbOptions, LimbProtocol, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
+import { CONSTRAIN_AFTER_S, describeSources, RETRY_AFTER_S } from './live-constrained-heading';
 import { LiveLimbJobs } from './live-limb-jobs';
 import { joinWindows, ModuleTrack, type TrackWindow } from './module-track';
 
@@ -94,6 +95,8 @@ export class LiveLimb {
   /** The limb's alignment and poses, on the page (loaded when live mode is first shown). */
   private jobs?: Promise<LiveLimbJobs>;
   private jobsReady?: LiveLimbJobs;
+  /** Page time at which the heading from the joints is (next) tried, s. */
+  private constrainAtS = Infinity;
 
   constructor(
     readonly panel: HTMLElement,
@@ -188,6 +191,7 @@ export class LiveLimb {
   reset(reason: string): void {
     const had = this.state !== 'idle';
     this.hasAlignment = false;
+    this.stopConstrained();
     this.flexions = [];
     this.stepText = '';
     this.setState('idle');
@@ -320,6 +324,8 @@ export class LiveLimb {
       this.alignedFlexions = flexions;
       this.alignedWith = settingsKey(options);
       this.alignedTracks = tracks;
+      this.stopConstrained();
+      this.constrainAtS = nowS() + CONSTRAIN_AFTER_S;
       this.on.aligned(alignment);
       this.setState('aligned');
     } catch (e) {
@@ -340,6 +346,7 @@ export class LiveLimb {
       if (this.state === 'capturing') this.checkReference();
       if (this.state === 'aligned' || this.state === 'refining') {
         this.checkSilent();
+        if (this.state === 'aligned') this.startConstrained();
         this.drawPose();
       }
       this.updateGait();
@@ -391,7 +398,7 @@ export class LiveLimb {
     let pose: LiveLimbPose;
     const t0 = performance.now();
     try {
-      pose = jobs.pose(quats);
+      pose = jobs.heading.started ? jobs.heading.pose(tS, quats, this.latestGyrs()) : jobs.pose(quats);
     } catch (e) {
       this.status(`live limb: ${(e as Error).message}`, true);
       return;
@@ -401,6 +408,49 @@ export class LiveLimb {
     this.posesDrawn++;
     if (Number.isFinite(rowMs)) this.latenciesMs.push(performance.now() - rowMs);
     for (const list of [this.latenciesMs, this.poseMs]) if (list.length > 2000) list.splice(0, 1000);
+  }
+
+  // ---- heading from the joints (live-constrained-heading.ts) ---------------------------------
+
+  /** Once the limb has moved for CONSTRAIN_AFTER_S since the alignment: the joints' axes from
+   * that movement, and from then on the heading from the joints' constraints. */
+  private startConstrained(): void {
+    const jobs = this.jobsReady;
+    if (!jobs || jobs.heading.started || nowS() < this.constrainAtS || !this.alignedTracks || !this.reference) return;
+    const [from, to] = this.reference;
+    const tracks = this.alignedTracks.map((a, k) =>
+      joinWindows(a, this.tracks[k].window(a.tS[a.tS.length - 1] + 1e-6, Infinity)),
+    ) as Tracks;
+    const options: LimbOptions = {
+      ...this.options(),
+      referenceFromS: from,
+      referenceToS: to,
+      modules: [0, 1, 2],
+      flexionsS: this.alignedFlexions.length ? this.alignedFlexions : undefined,
+    };
+    try {
+      const sources = jobs.heading.start(options, tracks);
+      this.status(describeSources(sources) + (sources.warnings.length ? ` (${sources.warnings.join('; ')})` : ''));
+      setHook('limbLiveHeading', sources.sources.join('|'));
+    } catch (e) {
+      this.constrainAtS = nowS() + RETRY_AFTER_S;
+      this.status(`heading from the joints not yet: ${(e as Error).message} (trying again in ${RETRY_AFTER_S} s)`);
+    }
+  }
+
+  private stopConstrained(): void {
+    this.jobsReady?.heading.stop();
+    this.constrainAtS = Infinity;
+    setHook('limbLiveHeading', undefined);
+  }
+
+  private latestGyrs(): Float32Array {
+    const g = new Float32Array(9);
+    this.tracks.forEach((t, k) => {
+      const v = t.latestGyr();
+      if (v) g.set(v, 3 * k);
+    });
+    return g;
   }
 
   /** Lower limb: the foot's gait over the last minute, every few seconds. */

@@ -66,6 +66,13 @@ export class ModuleTrack {
     return this.q.subarray(4 * i, 4 * i + 4);
   }
 
+  /** The newest gyroscope sample, rad/s (undefined when empty). */
+  latestGyr(): Float32Array | undefined {
+    if (!this.count) return undefined;
+    const i = this.index(this.count - 1);
+    return this.g.subarray(3 * i, 3 * i + 3);
+  }
+
   /** Add a live row (LiveRow layout) that reached the page at `receivedS` (page clock, s);
    * `clock`: the module's clock fitted to its beacons ([tRefS, hostRefMs, driftPpm, beacons]), or
    * empty. */

@@ -68,6 +68,9 @@ export interface PageHooks {
   limbLivePoses: number;
   /** The segment whose live module went silent (absent: all sending). */
   limbLiveSilent: string;
+  /** The live limb's heading source per joint, "|"-separated, once it comes from the joints
+   * (absent: the modules' own headings). */
+  limbLiveHeading: string;
   /** The demo session open in the Limbs tab (absent: the user's files). */
   limbDemo: 'upper' | 'lower' | 'walk';
   /** The still pose the recorded limb was aligned from, s: "from:to". */
