@@ -137,7 +137,7 @@ fn gait_cli_explains_bad_input() {
         (
             "nan.csv",
             format!("{header}{}0.9,NaN,0,9.81,0,0,0\n1.0,0,0,9.81,0,,0\n", rows(90, 100.0)),
-            "2 of 92 data rows have NaN or empty values (data rows 91, 92",
+            "2 of 92 data rows have NaN or empty time, accelerometer or gyroscope values (data rows 91, 92",
         ),
         ("short.csv", format!("{header}{}", rows(100, 100.0)), "too short"),
         ("slow.csv", format!("{header}{}", rows(400, 20.0)), "below 50 Hz"),
@@ -213,6 +213,24 @@ fn gait_cli_uses_the_true_time_steps_of_dropped_packets() {
         })
         .collect();
     assert!(median_abs_ms(hs.clone()) <= 20.0, "HS {hs:?}");
+}
+
+#[test]
+fn gait_cli_takes_repeated_time_stamps() {
+    // A wireless module that sent packets twice (IPOL 2023's Xsens files have such rows): the
+    // repeats are left out, counted in the report, and the walk is analysed as without them.
+    let sim = simulate_walk(&WalkSimSettings::new(100.0, WalkingSpeed::Normal, 63));
+    let csv = sim.to_csv();
+    let mut lines: Vec<String> = csv.lines().map(str::to_owned).collect();
+    for row in [1500, 900, 300] {
+        let t = lines[row].split_once(',').unwrap().0.to_owned();
+        lines.insert(row + 1, format!("{t},0.3,0.1,9.7,0.01,0.02,0.03"));
+    }
+    let (code, stdout, stderr) = run(&[&temp_file("repeats.csv", &(lines.join("\n") + "\n"))]);
+    assert_eq!(code, 0, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["time_gaps"]["repeated_time_stamps"], 3.0, "{}", json["time_gaps"]);
+    assert_eq!(json["strides"].as_array().unwrap().len(), sim.strides.len());
 }
 
 #[test]
