@@ -13,7 +13,7 @@ const FOLDERS = ['recordings', 'live', 'calibration', 'limbs', 'shared'];
  * orientations into a pose every frame on the page (0.1 ms), without a worker round trip per frame
  * (docs/app.md, the live limb's latency), with limb-jobs.ts's helpers (joint names, module tracks,
  * a new limb session). Its gait analysis stays on the limbs worker. */
-const PAGE_WASM = ['limbs/live-limb.ts', 'limbs/live-limb-jobs.ts', 'limbs/limb-jobs.ts'];
+const PAGE_WASM = ['limbs/live-limb.ts', 'limbs/live-limb-jobs.ts', 'limbs/live-constrained-heading.ts', 'limbs/limb-jobs.ts'];
 /** What a tab may import from another: the Live tab's handles on its modules and its row layout. */
 const CONTRACTS = ['live/live-messages.ts', 'live/module-channel.ts', 'live/live-feed.ts'];
 

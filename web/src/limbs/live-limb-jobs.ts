@@ -6,6 +6,9 @@ import type * as Limbs from '../wasm-pkg-limbs/wasm_fusion.js';
 import { gaitOfTrack, jointNames, moduleTracks, newLimbSession } from './limb-jobs';
 import type { GaitData, LimbOptions, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
 import { LiveConstrainedHeading } from './live-constrained-heading';
+
+export { CONSTRAIN_AFTER_S, describeSources, RETRY_AFTER_S } from './live-constrained-heading';
+
 import type { TrackWindow } from './module-track';
 
 type LimbsModule = typeof Limbs;

@@ -13,8 +13,7 @@ import { byId } from '../shared/dom';
 import { setHook } from '../shared/test-hooks';
 import type { WorkerClient } from '../shared/worker-client';
 import type { GaitData, LimbOptions, LimbProtocol, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
-import { CONSTRAIN_AFTER_S, describeSources, RETRY_AFTER_S } from './live-constrained-heading';
-import { LiveLimbJobs } from './live-limb-jobs';
+import { CONSTRAIN_AFTER_S, describeSources, LiveLimbJobs, RETRY_AFTER_S } from './live-limb-jobs';
 import { joinWindows, ModuleTrack, type TrackWindow } from './module-track';
 
 /** How long the reference pose is held, s; the modules must be still over it. */
