@@ -12,10 +12,11 @@
 // 2-core machine also measures the emulators taking the CPU from the browser.
 // The streams are a real BROAD trial written by csv_to_log, paced at their own byte rate (so ≈ 95
 // samples/s per module) by local WebSocket servers.
-import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
+import { loadavg } from 'node:os';
 import { join, resolve } from 'node:path';
 import { openApp, SCREENSHOT_DIR, startFirmwareBridge, startPacedStream } from '../tests/e2e/harness.mjs';
-import { alignLiveArm, poseArm, rock } from '../tests/e2e/live-arm.mjs';
+import { alignLiveArm, poseArm, rock, simulatedArmLogs } from '../tests/e2e/live-arm.mjs';
 import { runTool } from './run-tool.mjs';
 
 const repo = resolve(new URL('..', import.meta.url).pathname);
@@ -108,31 +109,6 @@ async function measure(links) {
   }
 }
 
-/** The crate's simulated arm session as three module logs, looped to DURATION_S. */
-function simulatedArmLogs() {
-  const out = join(dir, 'arm');
-  runTool('body_accuracy', ['--limb-csv', out, 'upper']);
-  return ['1_upper_arm', '2_forearm', '3_hand'].map((name) => {
-    // 10 s more of the reference pose first (the first sample held, with the sensor noise of
-    // the recording's own first second), so the capture has time to find it.
-    const [header, ...rows] = readFileSync(join(out, `${name}.csv`), 'utf8')
-      .trim()
-      .split('\n');
-    const dt = Number(rows[1].split(',')[0]) - Number(rows[0].split(',')[0]);
-    const still = Math.round(10 / dt);
-    const shift = (row, byS) => {
-      const [t, ...rest] = row.split(',');
-      return [(Number(t) + byS).toFixed(6), ...rest].join(',');
-    };
-    const prefix = Array.from({ length: still }, (_, i) => shift(rows[i % Math.round(1 / dt)], (i - (i % Math.round(1 / dt))) * dt));
-    const csv = join(out, `${name}-still.csv`);
-    writeFileSync(csv, `${[header, ...prefix, ...rows.map((r) => shift(r, still * dt))].join('\n')}\n`);
-    const file = join(out, `${name}.BIN`);
-    runTool('csv_to_log', [csv, file, '--duration', String(LIMB_DURATION_S)]);
-    return readFileSync(file);
-  });
-}
-
 /** Frames, limb poses and their latencies over `ms` in the page. */
 async function measureLimb(qemu) {
   const bridges = [];
@@ -143,7 +119,7 @@ async function measureLimb(qemu) {
       for (let k = 0; k < 3; k++) bridges.push(await startFirmwareBridge({ boardId: k + 1 }));
       await poseArm(bridges);
     } else {
-      for (const log of simulatedArmLogs()) {
+      for (const log of simulatedArmLogs(join(dir, 'arm'), LIMB_DURATION_S)) {
         const wss = await startPacedStream(log, LIMB_DURATION_S);
         servers.push(wss);
         bridges.push({ url: `ws://127.0.0.1:${wss.address().port}` });
@@ -159,8 +135,18 @@ async function measureLimb(qemu) {
       (ms) =>
         new Promise((done) => {
           const limb = window.margLimbs.liveLimb;
-          limb.latenciesMs.length = 0;
-          limb.poseMs.length = 0;
+          const parts = [
+            'latenciesMs',
+            'poseMs',
+            'workerMs',
+            'toPostedMs',
+            'postedToPageMs',
+            'frameWaitMs',
+            'drawMs',
+            'findMs',
+            'findPageMs',
+          ];
+          for (const p of parts) limb[p].length = 0;
           const poses0 = limb.posesDrawn;
           let frames = 0;
           const start = performance.now();
@@ -172,15 +158,20 @@ async function measureLimb(qemu) {
             const q = (p) => l[Math.min(l.length - 1, Math.floor(p * l.length))];
             // The modules' rates from the limb's own tracks (the Live tab's list is not drawn while hidden).
             const rates = limb.tracks.map((t) => `${(t.window(t.latestS - 2, Infinity).tS.length / 2).toFixed(0)} Hz`);
-            const rt = [...limb.poseMs].sort((a, b) => a - b);
+            const median = (list) => {
+              const x = [...list].sort((a, b) => a - b);
+              return x[Math.floor(x.length / 2)] ?? NaN;
+            };
             done({
+              parts: Object.fromEntries(parts.map((p) => [p, median(limb[p])])),
+              findMax: Math.max(...limb.findMs),
+              findPageMax: Math.max(...limb.findPageMs),
               fps: frames / s,
               posesPerS: (limb.posesDrawn - poses0) / s,
               median: q(0.5),
               p95: q(0.95),
               count: l.length,
               rates,
-              poseMs: rt[Math.floor(rt.length / 2)],
             });
           };
           requestAnimationFrame(tick);
@@ -192,7 +183,7 @@ async function measureLimb(qemu) {
       ? 'three QEMU modules on an arm, the forearm rocking'
       : 'the simulated arm session as three paced module logs, every joint moving';
     console.log(
-      `\nbench:live --limb${qemu ? '-qemu' : ''} — ${what} (${result.rates.join(', ')}), ${MEASURE_MS / 1000} s in headless Chromium (SwiftShader)\n`,
+      `\nbench:live --limb${qemu ? '-qemu' : ''} — ${what} (${result.rates.join(', ')}), ${MEASURE_MS / 1000} s in headless Chromium (SwiftShader), load average ${loadavg()[0].toFixed(1)} at ${new Date().toISOString().slice(11, 16)} UTC\n`,
     );
     console.log('| measure | value | target |');
     console.log('|---|---|---|');
@@ -200,7 +191,19 @@ async function measureLimb(qemu) {
     console.log(`| limb poses drawn | ${result.posesPerS.toFixed(1)} /s | |`);
     console.log(`| bytes reach the page → limb drawn, median | ${result.median.toFixed(1)} ms | ≤ 25 ms |`);
     console.log(`| same, 95th percentile | ${result.p95.toFixed(1)} ms | |`);
-    console.log(`| of which computing the pose on the page, median | ${result.poseMs.toFixed(2)} ms | |`);
+    const p = result.parts;
+    console.log(`| of which: live worker (bytes → frames → samples → orientation, and back), median | ${p.workerMs.toFixed(1)} ms | |`);
+    console.log(`|   bytes → the worker posts the rows (hop there, decoding, fusion), median | ${p.toPostedMs.toFixed(1)} ms | |`);
+    console.log(`|   posted → the page takes them (hop back, page busy meanwhile), median | ${p.postedToPageMs.toFixed(1)} ms | |`);
+    console.log(`| of which: waiting for the next animation frame, median | ${p.frameWaitMs.toFixed(1)} ms | |`);
+    console.log(`| of which: computing the pose on the page, median | ${p.poseMs.toFixed(2)} ms | |`);
+    console.log(`| of which: drawing the limb (3D, side view, readout, plot), median | ${p.drawMs.toFixed(1)} ms | |`);
+    console.log(
+      `| still/flexion detectors (every 0.4 s, in the limbs worker): request → answer, median / max | ${p.findMs.toFixed(1)} / ${result.findMax.toFixed(1)} ms | |`,
+    );
+    console.log(
+      `| of which on the page (windows copied out and posted), median / max | ${p.findPageMs.toFixed(2)} / ${result.findPageMax.toFixed(1)} ms | |`,
+    );
     console.log(`| poses measured | ${result.count} | |`);
   } finally {
     await app?.close();

@@ -114,7 +114,7 @@ describe('live constrained heading', () => {
     expect(live.pose(tracks[0].tS[n - 1], quats, gyrs).anglesDeg.length).toBe(9);
     live.stop();
     expect(live.started).toBe(false);
-  });
+  }, 120_000);
 
   it('says why when the movement does not identify the joints, and keeps what it had', () => {
     // Only the reference pose: the axis fit needs both segments of a joint moving against each

@@ -48,6 +48,22 @@ describe('module track', () => {
     expect(track.length).toBe(12);
   });
 
+  it('measures how far the orientation turned while the gyroscope was still (a filter settling)', () => {
+    const track = new ModuleTrack();
+    // 3 s at 100 Hz, no rate; the orientation turns about x at 5°/s for the first 2 s, then holds.
+    for (let k = 0; k < 300; k++) {
+      const r = row(k * 0.01);
+      const half = (Math.min(k * 0.01, 2) * 5 * Math.PI) / 360;
+      r[LiveRow.filterQuat] = Math.cos(half);
+      r[LiveRow.filterQuat + 1] = Math.sin(half);
+      track.push(r, 10 + k * 0.01);
+    }
+    expect(track.orientationChangeDeg(10, 11)).toBeCloseTo(4.95, 1);
+    expect(track.orientationChangeDeg(10, 13)).toBeCloseTo(10, 1);
+    expect(track.orientationChangeDeg(12.01, 13)).toBeLessThan(1e-3);
+    expect(track.orientationChangeDeg(20, 21)).toBe(0);
+  });
+
   it('keeps every sample, and gives the gait its module clock, when samples come late', () => {
     const track = new ModuleTrack();
     // 100 Hz reaching the page 10 ms after it was sampled, except 1.8 s of it that come in one
@@ -190,6 +206,38 @@ describe('live limb jobs', () => {
       ),
     ).toThrow(/knee flexion: the joint hardly moved/);
     expect(Array.from(live.pose(quats).anglesDeg)).toEqual(Array.from(before));
+  });
+
+  it('finds the still pose and each joint’s flexion in a growing live buffer where the recorded session finds them', () => {
+    const rec = open(LEG);
+    const tracks = [0, 1, 2].map((i) => trackOf(rec, i)) as [TrackWindow, TrackWindow, TrackWindow];
+    const whole = analyseSession(limbs, rec, { ...OPTIONS, referenceAuto: true, flexionsS: 'auto' });
+    rec.free();
+    const [still, flexions] = [whole.referenceWindowS!, whole.flexionWindowsS!];
+    const slice = (w: TrackWindow, fromS: number, toS: number): TrackWindow => {
+      const a = w.tS.findIndex((t) => t >= fromS);
+      const b = w.tS.findIndex((t) => t >= toS);
+      return {
+        tS: w.tS.slice(a, b),
+        quatWxyz: w.quatWxyz.slice(4 * a, 4 * b),
+        gyrRadS: w.gyrRadS.slice(3 * a, 3 * b),
+        accMS2: w.accMS2.slice(3 * a, 3 * b),
+      };
+    };
+    const upTo = (fromS: number, toS: number) => tracks.map((t) => slice(t, fromS, toS)) as [TrackWindow, TrackWindow, TrackWindow];
+    const live = new LiveLimbJobs(limbs);
+    // The simulated leg is still 0–3 s: not found before 2 s of it have come, then as in the file.
+    expect(live.findStill('lower', upTo(0.5, 2.2))).toMatch(/no still pose found/);
+    const found = live.findStill('lower', upTo(0.5, 3.6));
+    expect(typeof found).not.toBe('string');
+    expect((found as number[])[0]).toBeCloseTo(still[0], 1);
+    // The buffer as it grows: the hip (3–6 s) alone first, then every joint, as the file's.
+    const early = live.findFlexions('lower', still[1], upTo(still[1], 7.5));
+    expect(early[0]![0]).toBeCloseTo(flexions[0][0], 1);
+    expect(early[0]![1]).toBeCloseTo(flexions[0][1], 1);
+    expect(early[2]).toBeUndefined();
+    const all = live.findFlexions('lower', still[1], upTo(still[1], 12.8));
+    for (let k = 0; k < 3; k++) for (let e = 0; e < 2; e++) expect(Math.abs(all[k]![e] - flexions[k][e]), `joint ${k}`).toBeLessThan(0.1);
   });
 
   it('finds the strides of the live foot module as the recorded-session analysis does', () => {

@@ -3,7 +3,7 @@
 // independently: each port has its own frame boundaries, DEVICE_INFO and calibration.
 
 /** A request to a module: a command without arguments by name ("get_info", "start_stream",
- * "save_calibration", "cal_get", …), or new calibration coefficients (CAL_SET; the 33 values in
+ * "save_calibration", "cal_get", …), or new calibration coefficients (CAL_SET; the 33 values of a format-1 block or the 42 of a format-2 one, in
  * the wire order of docs/protocol.md). */
 export type ModuleRequest =
   | { kind: 'command'; name: string }
@@ -41,6 +41,9 @@ export type LiveReply =
       linkErrors: number;
       calibrated: boolean;
       receivedMs: number;
+      /** When the worker posted these rows, Unix ms (performance.timeOrigin + now() in the
+       * worker: its now() counts from another origin than the page's). */
+      postedUnixMs: number;
       /** The module's clock fitted to its time beacons (`LiveSession.clock`): [tRefS, hostRefMs,
        * driftPpm, beacons], or empty before the first TIME_SYNC. */
       clock: number[];

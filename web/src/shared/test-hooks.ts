@@ -49,6 +49,8 @@ export interface PageHooks {
   calStep: 'idle' | 'gyro' | 'accel' | 'mag' | 'review' | 'send';
   /** Accelerometer still poses recorded. */
   calPoses: number;
+  /** The gyroscope sensitivity errors fitted from the turns, % per axis (space-separated). */
+  calGyroGain: string;
   /** The magnetometer fit passes every figure. */
   calMagPass: boolean;
   /** Sent, read back, saved and checked; or not. */
@@ -61,7 +63,11 @@ export interface PageHooks {
   /** Sample index of the recorded limb shown. */
   limbSample: number;
   /** The live limb's step. */
-  limbLive: 'idle' | 'capturing' | 'aligning' | 'aligned' | 'refining';
+  limbLive: 'idle' | 'capturing' | 'aligning' | 'aligned';
+  /** The still pose of the live limb's alignment, s since the live view opened: "from:to". */
+  limbLiveStillS: string;
+  /** Joints whose live flexion was found and taken (0–3). */
+  limbLiveFlexions: number;
   /** Live modules offered for the segments. */
   limbLiveModules: number;
   /** Live limb poses drawn. */
