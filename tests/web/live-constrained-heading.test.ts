@@ -102,11 +102,12 @@ describe('live constrained heading', () => {
     }
     const rms = sq.map((s) => Math.sqrt(s / (n - split)));
     // Knee and ankle (their heading from the constraints): within a few degrees of the file
-    // analysis; the knee's flexion closest (its axis is square to the vertical). The ankle's
-    // axial rotation is left out: on this session the live analysis (first 60 s) and the whole
-    // one settle the foot's heading half a turn apart (178.8° RMS; open, docs/body.md).
+    // analysis; the knee's flexion closest (its axis is square to the vertical). Both against
+    // the simulator's truth on this session: the Rust test
+    // body_online_two_dof_ankle_matches_the_offline_one_and_the_truth (the ankle's rotation
+    // was once half a turn apart here: the whole-session offset on the mirrored branch).
     expect(rms[3], `knee flexion ${rms[3].toFixed(2)}° RMS from the file analysis`).toBeLessThan(2);
-    for (let j = 4; j < 8; j++) expect(rms[j], `angle ${j}: ${rms[j].toFixed(2)}° RMS`).toBeLessThan(5);
+    for (let j = 4; j < 9; j++) expect(rms[j], `angle ${j}: ${rms[j].toFixed(2)}° RMS`).toBeLessThan(5);
 
     // Bad input: a clear error, the trackers kept.
     expect(() => live.pose(200, new Float32Array(11), gyrs)).toThrow(/three orientations/);

@@ -148,8 +148,16 @@ pub fn distinct_offset(m: &Matrix3<f64>) -> (f64, f64) {
     (best, other.map_or(f64::INFINITY, |o| o.1 / cost.max(1e-300)))
 }
 
-/// A window's minimum counts when the next best minimum costs at least this much more.
+/// A window's minimum counts when the next best minimum costs at least this much more,
 const MIN_DISTINCTNESS: f64 = 10.0;
+/// and at least this much more per sample (residual², (rad/s)²: 0.1 rad/s of gyroscope residual,
+/// or 6° of carrying angle). Where the joint hardly moves (the still pose, a lone flexion of the
+/// joint above) the gyroscope term vanishes and the orientation constraint's two roots are left:
+/// the model's own error (soft tissue, the unmodelled third rotation; 0.02–0.06 rad RMS of
+/// orientation residual on the simulated ankle) then makes either root "10 × better" at random,
+/// on costs of 4·10⁻⁴ against 4·10⁻³ per sample. A jump there put the whole-session ankle on the
+/// mirrored branch at its reference pose (the foot's frame half a turn off: its rotation 174° RMS).
+const MIN_SEPARATION: f64 = 0.01;
 
 /// Mean `|a_h| |b_h|` weight of a sample: how much the axes say about the heading (0 when one of
 /// them is vertical).
@@ -182,6 +190,7 @@ pub fn two_dof_offsets(
     let half = 0.5 * window_s;
     let mut rating = vec![0.0; n];
     let mut window = vec![Matrix3::zeros(); n];
+    let mut samples = vec![0usize; n];
     let (mut lo, mut hi) = (0, 0);
     for i in 0..n {
         while t_s[lo] < t_s[i] - half {
@@ -192,21 +201,36 @@ pub fn two_dof_offsets(
         }
         rating[i] = (cum_w[hi] - cum_w[lo]) / (hi - lo) as f64;
         window[i] = cum_m[hi] - cum_m[lo];
+        samples[i] = hi - lo;
     }
     // Each window's global minimum and how distinct it is. A movement in one plane (the
     // shoulder or the elbow flexing alone) leaves the mirrored offset as good: there the branch
     // followed from the most distinct window goes on (a heading drifts slowly), forwards and
     // backwards; it jumps only where another minimum is distinctly better.
+    // Per window: the global minimum, the cost ratio of the next best one, and whether it is
+    // separated by MIN_SEPARATION per sample.
     let rated: Vec<bool> = rating.iter().map(|&r| r >= min_rating).collect();
-    let global: Vec<(f64, f64)> =
-        (0..n).map(|i| if rated[i] { distinct_offset(&window[i]) } else { (f64::NAN, 0.0) }).collect();
-    let seed = (0..n).filter(|&i| rated[i]).max_by(|&a, &b| global[a].1.min(1e9).total_cmp(&global[b].1.min(1e9)))?;
+    let global: Vec<(f64, f64, bool)> = (0..n)
+        .map(|i| {
+            if !rated[i] {
+                return (f64::NAN, 0.0, false);
+            }
+            let (best, ratio) = distinct_offset(&window[i]);
+            (best, ratio, (ratio - 1.0) * cost_at(&window[i], best) / samples[i].max(1) as f64 >= MIN_SEPARATION)
+        })
+        .collect();
+    // The seed: the most distinct of the separated windows (of all where none is).
+    let key = |i: usize| (global[i].2, global[i].1.min(1e9));
+    let seed = (0..n).filter(|&i| rated[i]).max_by(|&a, &b| {
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+    })?;
     let mut delta = vec![f64::NAN; n];
     delta[seed] = global[seed].0;
     let follow = |i: usize, prev: f64| {
         let local = wrap_pi(polish(&window[i], prev));
-        let (g, distinct) = global[i];
-        if distinct >= MIN_DISTINCTNESS && wrap_pi(g - local).abs() > 20f64.to_radians() {
+        let (g, distinct, separated) = global[i];
+        if separated && distinct >= MIN_DISTINCTNESS && wrap_pi(g - local).abs() > 20f64.to_radians() {
             g
         } else {
             local

@@ -281,10 +281,70 @@ mod tests {
         assert!(refined.worst_rms_deg() < 2.0, "{:?}", refined.rms_deg);
     }
 
-    /// The hinge constraints on legs mounted every which way (a random mounting per seed, so
-    /// the axes' signs come out either way): 6-axis modules and a turning field, the knee
-    /// flexion within 3° RMS and never mirrored, the knee's and ankle's heading from the
-    /// constraint, the hip's source named.
+    /// The ankle as a 2-DoF joint, live against offline and both against the truth, on the
+    /// session of `tests/web/live-constrained-heading.test.ts` (6-axis leg, seed 21, 102 s; the
+    /// live analysis of the first 60 s, then sample by sample). The whole-session analysis once
+    /// put the ankle's offset on the mirrored branch over the still pose (a jump on a window
+    /// whose gyroscope term vanished, `two_dof_joint::MIN_SEPARATION`): the foot's frame half a
+    /// turn off, its rotation 174° RMS from the truth and 179° from the live path, while a
+    /// comparison of the two errors alone did not see it.
+    #[test]
+    fn body_online_two_dof_ankle_matches_the_offline_one_and_the_truth() {
+        let limb = Limb::Lower;
+        let settings = LimbSimSettings { movement_s: 90.0, ..LimbSimSettings::new(limb, Side::Right, 100.0, 21) };
+        let sim = simulate_limb(&settings);
+        let FusedLimb { tracks, gyr, mag_in_use } = fused_limb(&sim, "robust_imu").unwrap();
+        let n = sim.t_s.len();
+        let split = sim.t_s.partition_point(|&t| t < 60.0);
+        let analyse = |m: usize| {
+            let modules = [0, 1, 2].map(|k| ModuleInput {
+                orientation: &tracks[k][..m],
+                gyr_rad_s: &gyr[k][..m],
+                mag_in_use: &mag_in_use[k][..m],
+            });
+            let s = LimbHeadingSettings::default();
+            ConstrainedLimb::analyse(
+                sim.chain.clone(),
+                settings.facing_rad,
+                &sim.t_s[..m],
+                modules,
+                (0.5, 2.5),
+                None,
+                s,
+            )
+            .unwrap()
+        };
+        let (offline, live) = (analyse(n), analyse(split));
+        for l in [&offline, &live] {
+            assert!(l.axes[2].is_some_and(|a| a.two_dof.is_some()), "the ankle as a 2-DoF joint");
+        }
+        let last = split - 1;
+        let mut online = live.online([&tracks[0][last], &tracks[1][last], &tracks[2][last]]);
+        let wrap = |d: f64| d - 360.0 * (d / 360.0).round();
+        let (mut on_true, mut off_true, mut on_off) = ([0.0; 9], [0.0; 9], [0.0; 9]);
+        for i in split..n {
+            let raw = [tracks[0][i], tracks[1][i], tracks[2][i]];
+            let corrected = online.update(sim.t_s[i] - sim.t_s[i - 1], &raw, &[gyr[0][i], gyr[1][i], gyr[2][i]]);
+            let on = limb_angles_deg(limb, Side::Right, &live.session.segments(&corrected));
+            let off = limb_angles_deg(limb, Side::Right, &offline.segments_at([&raw[0], &raw[1], &raw[2]], i));
+            for j in 0..9 {
+                on_true[j] += wrap(on[j] - sim.angles_deg[i][j]).powi(2);
+                off_true[j] += wrap(off[j] - sim.angles_deg[i][j]).powi(2);
+                on_off[j] += wrap(on[j] - off[j]).powi(2);
+            }
+        }
+        let rms = |s: [f64; 9]| s.map(|v| (v / (n - split) as f64).sqrt());
+        let (on_true, off_true, on_off) = (rms(on_true), rms(off_true), rms(on_off));
+        // Knee and ankle: the live path within a few degrees of the offline one, both near the
+        // truth (the ankle's rotation, about the foot's long axis, the least observable).
+        for j in 3..9 {
+            let bound = if j == 8 { 10.0 } else { 5.0 };
+            let what = format!("angle {j}: online {:.1}° / offline {:.1}° RMS from the truth", on_true[j], off_true[j]);
+            assert!(on_off[j] < 3.0, "{what}, {:.1}° apart", on_off[j]);
+            assert!(on_true[j] < bound && off_true[j] < bound, "{what}");
+        }
+    }
+
     /// The live path (`ConstrainedLimb::online` from an analysis of the first minute of
     /// movement, then one causal update per sample) against the offline one (the whole session,
     /// centred windows): a 6-axis leg and a 6-axis arm indoors, three minutes; both compared
@@ -347,6 +407,10 @@ mod tests {
         }
     }
 
+    /// The hinge constraints on legs mounted every which way (a random mounting per seed, so
+    /// the axes' signs come out either way): 6-axis modules and a turning field, the knee
+    /// flexion within 3° RMS and never mirrored, the knee's and ankle's heading from the
+    /// constraint, the hip's source named.
     #[test]
     fn body_constrained_knee_flexion_right_for_any_mounting() {
         use crate::testkit::limb_simulation::FieldModel;
