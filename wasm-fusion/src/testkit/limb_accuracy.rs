@@ -434,7 +434,12 @@ mod tests {
                 assert!(a.rms_deg[3] < 4.0, "seed {seed} {filter}: knee flexion {:.2}°", a.rms_deg[3]);
                 assert!(a.rms_deg[6] < 3.0, "seed {seed} {filter}: ankle dorsiflexion {:.2}°", a.rms_deg[6]);
                 assert_eq!(a.limb.joints[1].source, "2-DoF constraint");
-                assert_eq!(a.limb.joints[2].source, "hinge constraint");
+                // The ankle from its constraint: 2-DoF where its hinge explains < 80 % (limb_heading).
+                let ankle = &a.limb.joints[2].source;
+                assert!(
+                    ankle == "2-DoF constraint" || ankle == "hinge constraint",
+                    "seed {seed} {filter}: ankle {ankle}"
+                );
                 let hip = &a.limb.joints[0].source;
                 assert!(if filter == "robust" { hip.starts_with("magnetometer") } else { hip == "gyroscope" }, "{hip}");
             }
