@@ -167,16 +167,20 @@ impl ConstrainedAccuracy {
     }
 }
 
-/// Simulate, fuse each module with `filter` (`robust`: 9D, `robust_imu`: 6D), align and
-/// correct with the hinge constraints (axes from the whole movement after the reference pose),
-/// compare with the true angles.
-pub fn constrained_limb_accuracy(settings: &LimbSimSettings, filter: &str) -> Result<ConstrainedAccuracy, String> {
-    let sim = simulate_limb(settings);
+/// The three modules of a simulated limb fused with `filter`: orientations, gyroscopes (rad/s)
+/// and, per sample, whether the filter held its heading to the magnetometer.
+pub struct FusedLimb {
+    pub tracks: [Vec<Orientation>; 3],
+    pub gyr: [Vec<[f64; 3]>; 3],
+    pub mag_in_use: [Vec<bool>; 3],
+}
+
+pub fn fused_limb(sim: &SimulatedLimb, filter: &str) -> Result<FusedLimb, String> {
     let n = sim.t_s.len();
     let mut tracks: [Vec<Orientation>; 3] = Default::default();
     let mut mag_in_use: [Vec<bool>; 3] = Default::default();
     for k in 0..3 {
-        let out = fuse(&sim, k, filter)?;
+        let out = fuse(sim, k, filter)?;
         tracks[k] = (0..out.len()).map(|i| out.orientation(i)).collect();
         mag_in_use[k] = out.flags.iter().map(|f| f & (flags::MAG_DISTURBED | flags::MAG_UNUSED) == 0).collect();
     }
@@ -184,6 +188,16 @@ pub fn constrained_limb_accuracy(settings: &LimbSimSettings, filter: &str) -> Re
         let g = &sim.modules[k].gyr_rad_s;
         (0..n).map(|i| [g[3 * i] as f64, g[3 * i + 1] as f64, g[3 * i + 2] as f64]).collect()
     });
+    Ok(FusedLimb { tracks, gyr, mag_in_use })
+}
+
+/// Simulate, fuse each module with `filter` (`robust`: 9D, `robust_imu`: 6D), align and
+/// correct with the hinge constraints (axes from the whole movement after the reference pose),
+/// compare with the true angles.
+pub fn constrained_limb_accuracy(settings: &LimbSimSettings, filter: &str) -> Result<ConstrainedAccuracy, String> {
+    let sim = simulate_limb(settings);
+    let n = sim.t_s.len();
+    let FusedLimb { tracks, gyr, mag_in_use } = fused_limb(&sim, filter)?;
     let modules =
         [0, 1, 2].map(|k| ModuleInput { orientation: &tracks[k], gyr_rad_s: &gyr[k], mag_in_use: &mag_in_use[k] });
     let (r0, r1) = sim.protocol.reference_s;
@@ -267,6 +281,132 @@ mod tests {
         assert!(refined.worst_rms_deg() < 2.0, "{:?}", refined.rms_deg);
     }
 
+    /// The ankle as a 2-DoF joint, live against offline and both against the truth, on the
+    /// session of `tests/web/live-constrained-heading.test.ts` (6-axis leg, seed 21, 102 s; the
+    /// live analysis of the first 60 s, then sample by sample). The whole-session analysis once
+    /// put the ankle's offset on the mirrored branch over the still pose (a jump on a window
+    /// whose gyroscope term vanished, `two_dof_joint::MIN_SEPARATION`): the foot's frame half a
+    /// turn off, its rotation 174° RMS from the truth and 179° from the live path, while a
+    /// comparison of the two errors alone did not see it.
+    #[test]
+    fn body_online_two_dof_ankle_matches_the_offline_one_and_the_truth() {
+        let limb = Limb::Lower;
+        let settings = LimbSimSettings { movement_s: 90.0, ..LimbSimSettings::new(limb, Side::Right, 100.0, 21) };
+        let sim = simulate_limb(&settings);
+        let FusedLimb { tracks, gyr, mag_in_use } = fused_limb(&sim, "robust_imu").unwrap();
+        let n = sim.t_s.len();
+        let split = sim.t_s.partition_point(|&t| t < 60.0);
+        let analyse = |m: usize| {
+            let modules = [0, 1, 2].map(|k| ModuleInput {
+                orientation: &tracks[k][..m],
+                gyr_rad_s: &gyr[k][..m],
+                mag_in_use: &mag_in_use[k][..m],
+            });
+            let s = LimbHeadingSettings::default();
+            ConstrainedLimb::analyse(
+                sim.chain.clone(),
+                settings.facing_rad,
+                &sim.t_s[..m],
+                modules,
+                (0.5, 2.5),
+                None,
+                s,
+            )
+            .unwrap()
+        };
+        let (offline, live) = (analyse(n), analyse(split));
+        for l in [&offline, &live] {
+            assert!(l.axes[2].is_some_and(|a| a.two_dof.is_some()), "the ankle as a 2-DoF joint");
+        }
+        let last = split - 1;
+        let mut online = live.online([&tracks[0][last], &tracks[1][last], &tracks[2][last]]);
+        let wrap = |d: f64| d - 360.0 * (d / 360.0).round();
+        let (mut on_true, mut off_true, mut on_off) = ([0.0; 9], [0.0; 9], [0.0; 9]);
+        for i in split..n {
+            let raw = [tracks[0][i], tracks[1][i], tracks[2][i]];
+            let corrected = online.update(sim.t_s[i] - sim.t_s[i - 1], &raw, &[gyr[0][i], gyr[1][i], gyr[2][i]]);
+            let on = limb_angles_deg(limb, Side::Right, &live.session.segments(&corrected));
+            let off = limb_angles_deg(limb, Side::Right, &offline.segments_at([&raw[0], &raw[1], &raw[2]], i));
+            for j in 0..9 {
+                on_true[j] += wrap(on[j] - sim.angles_deg[i][j]).powi(2);
+                off_true[j] += wrap(off[j] - sim.angles_deg[i][j]).powi(2);
+                on_off[j] += wrap(on[j] - off[j]).powi(2);
+            }
+        }
+        let rms = |s: [f64; 9]| s.map(|v| (v / (n - split) as f64).sqrt());
+        let (on_true, off_true, on_off) = (rms(on_true), rms(off_true), rms(on_off));
+        // Knee and ankle: the live path within a few degrees of the offline one, both near the
+        // truth (the ankle's rotation, about the foot's long axis, the least observable).
+        for j in 3..9 {
+            let bound = if j == 8 { 10.0 } else { 5.0 };
+            let what = format!("angle {j}: online {:.1}° / offline {:.1}° RMS from the truth", on_true[j], off_true[j]);
+            assert!(on_off[j] < 3.0, "{what}, {:.1}° apart", on_off[j]);
+            assert!(on_true[j] < bound && off_true[j] < bound, "{what}");
+        }
+    }
+
+    /// The live path (`ConstrainedLimb::online` from an analysis of the first minute of
+    /// movement, then one causal update per sample) against the offline one (the whole session,
+    /// centred windows): a 6-axis leg and a 6-axis arm indoors, three minutes; both compared
+    /// with the true angles over the last two.
+    #[test]
+    fn body_online_constrained_heading_follows_the_offline_one() {
+        for (limb, seed) in [(Limb::Lower, 901), (Limb::Upper, 902)] {
+            let mut settings = LimbSimSettings::indoor_session(limb, Side::Right, 100.0, seed);
+            settings.movement_s = 180.0;
+            let sim = simulate_limb(&settings);
+            let FusedLimb { tracks, gyr, mag_in_use } = fused_limb(&sim, "robust_imu").unwrap();
+            let n = sim.t_s.len();
+            let (r0, r1) = sim.protocol.reference_s;
+            let split = sim.t_s.partition_point(|&t| t < sim.protocol.movement_s.0 + 60.0);
+            let analyse = |m: usize| {
+                let modules = [0, 1, 2].map(|k| ModuleInput {
+                    orientation: &tracks[k][..m],
+                    gyr_rad_s: &gyr[k][..m],
+                    mag_in_use: &mag_in_use[k][..m],
+                });
+                let s = sim.chain.clone();
+                ConstrainedLimb::analyse(
+                    s,
+                    settings.facing_rad,
+                    &sim.t_s[..m],
+                    modules,
+                    (r0 + 1.0, r1 - 0.2),
+                    None,
+                    LimbHeadingSettings::default(),
+                )
+                .unwrap()
+            };
+            let offline = analyse(n);
+            let live = analyse(split);
+            let sources = |l: &ConstrainedLimb| l.joints.iter().map(|j| j.source.clone()).collect::<Vec<_>>();
+            assert_eq!(sources(&live), sources(&offline), "{limb:?}: the same source per joint");
+            assert!(live.joints[1].source.contains("constraint") && live.joints[2].source.contains("constraint"));
+            let last = split - 1;
+            let mut online = live.online([&tracks[0][last], &tracks[1][last], &tracks[2][last]]);
+            let (mut sq_on, mut sq_off, mut count) = ([0.0; 9], [0.0; 9], 0);
+            for i in split..n {
+                let raw = [tracks[0][i], tracks[1][i], tracks[2][i]];
+                let corrected = online.update(sim.t_s[i] - sim.t_s[i - 1], &raw, &[gyr[0][i], gyr[1][i], gyr[2][i]]);
+                let on = limb_angles_deg(limb, Side::Right, &live.session.segments(&corrected));
+                let off = limb_angles_deg(limb, Side::Right, &offline.segments_at([&raw[0], &raw[1], &raw[2]], i));
+                for j in 0..9 {
+                    let wrap = |d: f64| d - 360.0 * (d / 360.0).round();
+                    sq_on[j] += wrap(on[j] - sim.angles_deg[i][j]).powi(2);
+                    sq_off[j] += wrap(off[j] - sim.angles_deg[i][j]).powi(2);
+                }
+                count += 1;
+            }
+            let rms = |s: [f64; 9]| s.map(|v| (v / count as f64).sqrt());
+            let (on, off) = (rms(sq_on), rms(sq_off));
+            // Joints 1 and 2 (their heading from the constraints); the root's drifts alike in both.
+            for j in 3..9 {
+                assert!(on[j] <= off[j] + 1.5, "{limb:?} angle {j}: online {:.2}° RMS, offline {:.2}°", on[j], off[j]);
+            }
+            assert!(on[3] < 3.0, "{limb:?}: middle joint flexion online {:.2}° RMS", on[3]);
+        }
+    }
+
     /// The hinge constraints on legs mounted every which way (a random mounting per seed, so
     /// the axes' signs come out either way): 6-axis modules and a turning field, the knee
     /// flexion within 3° RMS and never mirrored, the knee's and ankle's heading from the
@@ -294,7 +434,12 @@ mod tests {
                 assert!(a.rms_deg[3] < 4.0, "seed {seed} {filter}: knee flexion {:.2}°", a.rms_deg[3]);
                 assert!(a.rms_deg[6] < 3.0, "seed {seed} {filter}: ankle dorsiflexion {:.2}°", a.rms_deg[6]);
                 assert_eq!(a.limb.joints[1].source, "2-DoF constraint");
-                assert_eq!(a.limb.joints[2].source, "hinge constraint");
+                // The ankle from its constraint: 2-DoF where its hinge explains < 80 % (limb_heading).
+                let ankle = &a.limb.joints[2].source;
+                assert!(
+                    ankle == "2-DoF constraint" || ankle == "hinge constraint",
+                    "seed {seed} {filter}: ankle {ankle}"
+                );
                 let hip = &a.limb.joints[0].source;
                 assert!(if filter == "robust" { hip.starts_with("magnetometer") } else { hip == "gyroscope" }, "{hip}");
             }

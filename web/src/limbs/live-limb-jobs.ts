@@ -1,12 +1,17 @@
 // The live limb's analysis: find the still pose and each joint's flexion in the modules' recent
 // tracks (the recorded session's detectors, body/still_window.rs and body/flexion_windows.rs, run
 // again on the live buffer as it grows), align three live modules from them and keep that
-// alignment for the poses that follow, one per drawn frame; the gait of the live foot module over
-// its recent samples. Plain functions over the loaded limbs package, so Node tests run the same
+// alignment for the poses that follow, one per drawn frame (once the limb has moved, the heading
+// from the joints' constraints, live-constrained-heading.ts); the gait of the live foot module
+// over its recent samples. Plain functions over the loaded limbs package, so Node tests run the same
 // code.
 import type * as Limbs from '../wasm-pkg-limbs/wasm_fusion.js';
 import { gaitOfTrack, jointNames, moduleTracks, newLimbSession } from './limb-jobs';
 import type { GaitData, LimbOptions, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
+import { LiveConstrainedHeading } from './live-constrained-heading';
+
+export { CONSTRAIN_AFTER_S, describeSources, RETRY_AFTER_S } from './live-constrained-heading';
+
 import type { TrackWindow } from './module-track';
 
 type LimbsModule = typeof Limbs;
@@ -14,8 +19,12 @@ type LimbsModule = typeof Limbs;
 export class LiveLimbJobs {
   private session?: Limbs.LimbSessionJs;
   private readonly at = new Float64Array(1);
+  /** The heading from the joints, once the limb has moved (`live-constrained-heading`). */
+  readonly heading: LiveConstrainedHeading;
 
-  constructor(private readonly wasm: LimbsModule) {}
+  constructor(private readonly wasm: LimbsModule) {
+    this.heading = new LiveConstrainedHeading(wasm);
+  }
 
   /** Align from the tracks (segment order, one clock). A failed alignment keeps the previous one. */
   align(options: LimbOptions, tracks: [TrackWindow, TrackWindow, TrackWindow]): LiveLimbAlignment {

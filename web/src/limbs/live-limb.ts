@@ -17,7 +17,7 @@ import type { WorkerClient } from '../shared/worker-client';
 import type { AnswerOf, RequestOf } from '../shared/worker-protocol';
 import type { GaitData, LimbOptions, LimbProtocol, LiveLimbAlignment, LiveLimbPose } from './limb-messages';
 import { type LiveStepsState, STILL_RAD_S } from './limb-steps';
-import { LiveLimbJobs } from './live-limb-jobs';
+import { CONSTRAIN_AFTER_S, describeSources, LiveLimbJobs, RETRY_AFTER_S } from './live-limb-jobs';
 import { joinWindows, ModuleTrack, type TrackWindow } from './module-track';
 import type { WindowTarget } from './session-timeline';
 
@@ -156,6 +156,8 @@ export class LiveLimb {
   /** The limb's alignment and poses, on the page (loaded when live mode is first shown). */
   private jobs?: Promise<LiveLimbJobs>;
   private jobsReady?: LiveLimbJobs;
+  /** Page time at which the heading from the joints is (next) tried, s. */
+  private constrainAtS = Infinity;
 
   constructor(
     readonly panel: HTMLElement,
@@ -283,6 +285,7 @@ export class LiveLimb {
     const had = this.state !== 'idle';
     this.findEpoch++;
     this.hasAlignment = false;
+    this.stopConstrained();
     this.refined = false;
     this.clearFlexions();
     this.stepText = '';
@@ -536,6 +539,8 @@ export class LiveLimb {
       this.alignedFlexions = flexions;
       this.alignedWith = settingsKey(options);
       this.alignedTracks = tracks;
+      this.stopConstrained();
+      this.constrainAtS = nowS() + CONSTRAIN_AFTER_S;
       this.on.aligned(alignment);
       setHook('limbLiveStillS', `${(from - this.originS).toFixed(2)}:${(to - this.originS).toFixed(2)}`);
       this.setState('aligned');
@@ -570,6 +575,7 @@ export class LiveLimb {
       if (this.state === 'capturing' && find && !this.findInFlight) void this.checkReference();
       if (this.state === 'aligned') {
         this.checkSilent();
+        if (this.state === 'aligned') this.startConstrained();
         this.drawPose();
         if (find && !this.findInFlight) void this.checkFlexions();
       }
@@ -643,7 +649,7 @@ export class LiveLimb {
     let pose: LiveLimbPose;
     const t0 = performance.now();
     try {
-      pose = jobs.pose(quats);
+      pose = jobs.heading.started ? jobs.heading.pose(tS, quats, this.latestGyrs()) : jobs.pose(quats);
     } catch (e) {
       this.status(`live limb: ${(e as Error).message}`, true);
       return;
@@ -675,6 +681,49 @@ export class LiveLimb {
       this.findPageMs,
     ])
       if (list.length > 2000) list.splice(0, 1000);
+  }
+
+  // ---- heading from the joints (live-constrained-heading.ts) ---------------------------------
+
+  /** Once the limb has moved for CONSTRAIN_AFTER_S since the alignment: the joints' axes from
+   * that movement, and from then on the heading from the joints' constraints. */
+  private startConstrained(): void {
+    const jobs = this.jobsReady;
+    if (!jobs || jobs.heading.started || nowS() < this.constrainAtS || !this.alignedTracks || !this.reference) return;
+    const [from, to] = this.reference;
+    const tracks = this.alignedTracks.map((a, k) =>
+      joinWindows(a, this.tracks[k].window(a.tS[a.tS.length - 1] + 1e-6, Infinity)),
+    ) as Tracks;
+    const options: LimbOptions = {
+      ...this.options(),
+      referenceFromS: from,
+      referenceToS: to,
+      modules: [0, 1, 2],
+      flexionsS: this.alignedFlexions.length ? this.alignedFlexions : undefined,
+    };
+    try {
+      const sources = jobs.heading.start(options, tracks);
+      this.status(describeSources(sources) + (sources.warnings.length ? ` (${sources.warnings.join('; ')})` : ''));
+      setHook('limbLiveHeading', sources.sources.join('|'));
+    } catch (e) {
+      this.constrainAtS = nowS() + RETRY_AFTER_S;
+      this.status(`heading from the joints not yet: ${(e as Error).message} (trying again in ${RETRY_AFTER_S} s)`);
+    }
+  }
+
+  private stopConstrained(): void {
+    this.jobsReady?.heading.stop();
+    this.constrainAtS = Infinity;
+    setHook('limbLiveHeading', undefined);
+  }
+
+  private latestGyrs(): Float32Array {
+    const g = new Float32Array(9);
+    this.tracks.forEach((t, k) => {
+      const v = t.latestGyr();
+      if (v) g.set(v, 3 * k);
+    });
+    return g;
   }
 
   /** Lower limb: the foot's gait over the last minute, every few seconds. */
