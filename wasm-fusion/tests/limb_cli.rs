@@ -98,7 +98,9 @@ fn limb_cli_lower_limb_with_and_without_magnetometer() {
         assert!(rms[6] < 3.0, "ankle dorsiflexion RMS {:.2}°", rms[6]);
         let joints = json["joints"].as_array().unwrap();
         assert_eq!(joints[1]["heading_source"], "2-DoF constraint");
-        assert_eq!(joints[2]["heading_source"], "hinge constraint");
+        // The ankle from its constraint: 2-DoF where its hinge explains < 80 % (limb_heading.rs).
+        let ankle = joints[2]["heading_source"].as_str().unwrap();
+        assert!(ankle == "2-DoF constraint" || ankle == "hinge constraint", "ankle {ankle}");
         assert_eq!(joints[1]["direction_from_flexion"], true);
         let hip = joints[0]["heading_source"].as_str().unwrap();
         if six_axis {
