@@ -76,13 +76,17 @@ describe('module track', () => {
       const sign = k % 2 ? -1 : 1;
       r[LiveRow.filterQuat] = sign * Math.cos(half);
       r[LiveRow.filterQuat + 3] = sign * Math.sin(half);
+      r[LiveRow.gyr + 2] = k;
       track.push(r, 10 + k * 0.01);
     }
     const angleDeg = (q: Float32Array) => (2 * Math.atan2(Math.abs(q[3]), Math.abs(q[0])) * 180) / Math.PI;
     // Between samples 40 and 41: 36.45°.
-    expect(track.quatAt(10.405, out)).toBe(true);
+    const gyr = new Float32Array(3);
+    expect(track.quatAt(10.405, out, gyr)).toBe(true);
     expect(Math.hypot(...out)).toBeCloseTo(1, 6);
     expect(angleDeg(out)).toBeCloseTo(36.45, 2);
+    // The gyroscope at the same time (the samples' z rates 40 and 41).
+    expect(gyr[2]).toBeCloseTo(40.5, 4);
     // Before the first and after the newest: those samples.
     track.quatAt(5, out);
     expect(angleDeg(out)).toBeCloseTo(0, 4);

@@ -81,7 +81,7 @@ export class LiveConstrainedHeading {
     }
   }
 
-  /** The pose from the three modules' newest samples at `tS` (the tracks' clock): orientations
+  /** The pose from the three modules' samples at `tS` (the tracks' clock): orientations
    * (12 values, w x y z each) and gyroscopes (9, rad/s). */
   pose(tS: number, quatsWxyz: Float32Array, gyrRadS: Float32Array): LiveLimbPose {
     if (!this.limb) throw new Error('the constrained heading has not started');

@@ -641,7 +641,8 @@ export class LiveLimb {
     const sending = this.tracks.filter((t) => now - t.lastReceivedS < SILENT_S);
     const tS = sending.length ? Math.min(...sending.map((t) => t.latestS)) : Math.max(...this.tracks.map((t) => t.latestS));
     const quats = new Float32Array(12);
-    for (const [k, t] of this.tracks.entries()) t.quatAt(tS, quats.subarray(4 * k, 4 * k + 4));
+    const gyrs = new Float32Array(9);
+    for (const [k, t] of this.tracks.entries()) t.quatAt(tS, quats.subarray(4 * k, 4 * k + 4), gyrs.subarray(3 * k, 3 * k + 3));
     const rowMs = this.oldestRowMs;
     const backMs = this.oldestRowBackMs;
     const postedMs = this.oldestRowPostedMs;
@@ -649,7 +650,7 @@ export class LiveLimb {
     let pose: LiveLimbPose;
     const t0 = performance.now();
     try {
-      pose = jobs.heading.started ? jobs.heading.pose(tS, quats, this.latestGyrs()) : jobs.pose(quats);
+      pose = jobs.heading.started ? jobs.heading.pose(tS, quats, gyrs) : jobs.pose(quats);
     } catch (e) {
       this.status(`live limb: ${(e as Error).message}`, true);
       return;
@@ -715,15 +716,6 @@ export class LiveLimb {
     this.jobsReady?.heading.stop();
     this.constrainAtS = Infinity;
     setHook('limbLiveHeading', undefined);
-  }
-
-  private latestGyrs(): Float32Array {
-    const g = new Float32Array(9);
-    this.tracks.forEach((t, k) => {
-      const v = t.latestGyr();
-      if (v) g.set(v, 3 * k);
-    });
-    return g;
   }
 
   /** Lower limb: the foot's gait over the last minute, every few seconds. */

@@ -59,10 +59,11 @@ export class ModuleTrack {
     return this.receivedS;
   }
 
-  /** The orientation at page time `tS` into `out` (w x y z): interpolated between the samples
-   * either side (normalised linear interpolation, on the same hemisphere: samples ≈ 10 ms apart
-   * turn little), the newest one after it, the oldest before it. False when the track is empty. */
-  quatAt(tS: number, out: Float32Array): boolean {
+  /** The orientation at page time `tS` into `out` (w x y z), and the gyroscope (rad/s) into
+   * `gyrOut` if given: interpolated between the samples either side (the orientation by
+   * normalised linear interpolation on the same hemisphere: samples ≈ 10 ms apart turn little),
+   * the newest one after it, the oldest before it. False when the track is empty. */
+  quatAt(tS: number, out: Float32Array, gyrOut?: Float32Array): boolean {
     if (!this.count) return false;
     // The first sample at or after tS.
     let lo = 0;
@@ -86,14 +87,8 @@ export class ModuleTrack {
     }
     norm = Math.sqrt(norm);
     for (let c = 0; c < 4; c++) out[c] /= norm;
+    if (gyrOut) for (let c = 0; c < 3; c++) gyrOut[c] = (1 - f) * this.g[3 * a + c] + f * this.g[3 * b + c];
     return true;
-  }
-
-  /** The newest gyroscope sample, rad/s (undefined when empty). */
-  latestGyr(): Float32Array | undefined {
-    if (!this.count) return undefined;
-    const i = this.index(this.count - 1);
-    return this.g.subarray(3 * i, 3 * i + 3);
   }
 
   /** Add a live row (LiveRow layout) that reached the page at `receivedS` (page clock, s);
