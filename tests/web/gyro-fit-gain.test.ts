@@ -49,13 +49,15 @@ interface Session {
   bounds: Uint32Array;
   gravity: Float64Array;
   still: Float64Array;
+  /** 2 per still pose: its first sample and one past its last (the start-up hold included). */
+  stillBounds: Uint32Array;
 }
 
 /** A session as the wizard records it: 2 s still (the offset), then `axes.length` turns of 90–150°
  * at 100 Hz with the sin² rate profile of a hand (peak 150 °/s), 1 s still between them. Bounds
  * run from the middle of one still pose to the middle of the next; gravity is the exact direction
  * (the calibrated accelerometer's). */
-function session(axes: V3[], seed = 1): Session {
+function session(axes: V3[], seed = 1, offsetShiftRaw: V3 = [0, 0, 0]): Session {
   const n = noise(seed);
   const gyr: number[] = [];
   const t: number[] = [];
@@ -64,11 +66,16 @@ function session(axes: V3[], seed = 1): Session {
   q = q.map((v) => v / norm) as Q;
   const push = (w: V3) => {
     t.push(t.length / RATE_HZ);
-    const raw = mul(K, w).map((v, k) => v / RAD_S_PER_RAW + OFFSET_RAW[k] + n(5));
+    // The offset moves by `offsetShiftRaw` once the start-up window is over (a warm-up drift).
+    const shift = t.length >= 2 * RATE_HZ ? offsetShiftRaw : [0, 0, 0];
+    const raw = mul(K, w).map((v, k) => v / RAD_S_PER_RAW + OFFSET_RAW[k] + shift[k] + n(5));
     gyr.push(...raw);
   };
+  const stillBounds: number[] = [];
   const hold = (s: number) => {
+    stillBounds.push(t.length);
     for (let i = 0; i < s * RATE_HZ; i++) push([0, 0, 0]);
+    stillBounds.push(t.length);
   };
   hold(2);
   const still = Float64Array.from(gyr);
@@ -99,6 +106,7 @@ function session(axes: V3[], seed = 1): Session {
     bounds: Uint32Array.from(bounds),
     gravity: Float64Array.from(gravity),
     still,
+    stillBounds: Uint32Array.from(stillBounds),
   };
 }
 
@@ -113,6 +121,14 @@ const VARIED: V3[] = [
   [1, 0.3, -1],
 ];
 
+/** G · K, row-major. */
+const timesK = (G: number[]) =>
+  Array.from({ length: 9 }, (_, i) => {
+    const [r, c] = [Math.floor(i / 3), i % 3];
+    return G[3 * r] * K[c] + G[3 * r + 1] * K[3 + c] + G[3 * r + 2] * K[6 + c];
+  });
+const worstEntry = (GK: number[]) => Math.max(...GK.map((v, i) => Math.abs(v - (i % 4 === 0 ? 1 : 0))));
+
 beforeAll(() => {
   cal.initSync({ module: readFileSync(fileURLToPath(new URL('../../web/src/wasm-pkg-calibration/wasm_fusion_bg.wasm', import.meta.url))) });
 });
@@ -122,13 +138,10 @@ describe('GyroCalibrationJs.fitGain', () => {
     const s = session(VARIED);
     const fit = cal.calibrateGyroscope(s.still, RAD_S_PER_RAW, true);
     expect(Array.from(fit.gain())).toEqual([1, 0, 0, 0, 1, 0, 0, 0, 1]);
-    const g = fit.fitGain(s.gyr, s.t, s.bounds, s.gravity);
+    const g = fit.fitGain(s.gyr, s.t, s.bounds, s.gravity, s.stillBounds);
     const G = Array.from(g.gain());
+    const GK = timesK(G);
     // G undoes K: every entry of G · K within 0.2 % of the identity's.
-    const GK = Array.from({ length: 9 }, (_, i) => {
-      const [r, c] = [Math.floor(i / 3), i % 3];
-      return G[3 * r] * K[c] + G[3 * r + 1] * K[3 + c] + G[3 * r + 2] * K[6 + c];
-    });
     GK.forEach((v, i) => {
       expect(Math.abs(v - (i % 4 === 0 ? 1 : 0)), `G · K = ${GK}`).toBeLessThan(0.002);
     });
@@ -149,13 +162,32 @@ describe('GyroCalibrationJs.fitGain', () => {
     fit.free();
   });
 
+  it('takes an offset that moved after the start-up from the still poses', () => {
+    // 20 counts (0.18 °/s) more on each axis after the 2 s start-up window: integrated over each
+    // turn it reads as a sensitivity error the start-up offset cannot explain.
+    const s = session(VARIED, 1, [20, -20, 20]);
+    const fit = cal.calibrateGyroscope(s.still, RAD_S_PER_RAW, true);
+    const startupOnly = fit.fitGain(s.gyr, s.t, s.bounds, s.gravity, new Uint32Array());
+    const startupError = worstEntry(timesK(Array.from(startupOnly.gain())));
+    startupOnly.free();
+    const withPoses = fit.fitGain(s.gyr, s.t, s.bounds, s.gravity, s.stillBounds);
+    const posesError = worstEntry(timesK(Array.from(withPoses.gain())));
+    withPoses.free();
+    expect(startupError, 'the start-up offset alone').toBeGreaterThan(0.003);
+    expect(posesError, `with the still poses (start-up alone: ${startupError})`).toBeLessThan(0.002);
+    const bad = s.stillBounds.slice();
+    bad[bad.length - 1] = s.t.length + 1;
+    expect(() => fit.fitGain(s.gyr, s.t, s.bounds, s.gravity, bad)).toThrow(/still pose .* not inside the recording/);
+    fit.free();
+  });
+
   it('refuses too few turns, NaN, bounds outside the recording, mismatched lengths and turns that never move gravity, with the identity left', () => {
     const s = session(VARIED);
     const fit = cal.calibrateGyroscope(s.still, RAD_S_PER_RAW, true);
     const attempt = (gyr: Float64Array, t: Float64Array, bounds: Uint32Array, gravity: Float64Array) => {
       let message = '';
       try {
-        fit.fitGain(gyr, t, bounds, gravity).free();
+        fit.fitGain(gyr, t, bounds, gravity, s.stillBounds).free();
       } catch (err) {
         message = (err as Error).message;
       }

@@ -12,7 +12,9 @@ use crate::calibration::calibration_set::{
     DEVICE_COEFFICIENTS_FORMAT_1,
 };
 use crate::calibration::gyroscope::{self, GyroCalibration, GyroFit, GyroSettings, IDENTITY_GAIN};
-use crate::calibration::gyroscope_rotations::{axis_errors, calibrate_turns, GyroRotationFit, Turn};
+use crate::calibration::gyroscope_rotations::{
+    axis_errors, calibrate_turns, residual_offset, trim_to_motion, GyroRotationFit, Turn,
+};
 use crate::calibration::magnetometer::{self, MagCalibration, MagModel, MagSettings, TargetRadius};
 use crate::calibration::quality::{cell_centre, cells_hit, MagQuality, SPHERE_CELLS};
 use crate::calibration::static_windows::{find_static_windows, Position, StaticSettings, StaticWindow, WindowReport};
@@ -266,8 +268,11 @@ impl GyroCalibrationJs {
     /// Fit G from the turns between still poses (gyroscope_rotations.rs) and keep it in this
     /// calibration. `gyrRaw` the samples of the whole recording (3 each, raw unit), `tS` their
     /// times; `bounds` 2 per turn: the first sample of the turn and one past its last;
-    /// `gravity` 6 per turn: the calibrated accelerometer's mean at the pose before, then after.
-    /// The offset is this calibration's; no dead band (a slow turn is signal).
+    /// `gravity` 6 per turn: the calibrated accelerometer's mean at the pose before, then after;
+    /// `still` 2 per still pose (first sample, one past the last): the offset this calibration
+    /// measured at the start is corrected by what is left of it over those samples (a line in
+    /// time, `residual_offset`; none when empty). Each turn's still ends are cut
+    /// (`trim_to_motion`, with this calibration's σ). No dead band (a slow turn is signal).
     #[wasm_bindgen(js_name = fitGain)]
     pub fn fit_gain(
         &mut self,
@@ -275,6 +280,7 @@ impl GyroCalibrationJs {
         t_s: &[f64],
         bounds: &[u32],
         gravity: &[f64],
+        still: &[u32],
     ) -> Result<GyroGainJs, JsError> {
         // A failed fit leaves no G from earlier turns behind.
         self.fit.calibration.gain = IDENTITY_GAIN;
@@ -289,24 +295,38 @@ impl GyroCalibrationJs {
                 gravity.len()
             )));
         }
+        let still: Vec<(usize, usize)> =
+            still.chunks(2).map(|p| (p[0] as usize, p.get(1).map_or(0, |&e| e as usize))).collect();
+        if let Some((k, (from, to))) = still.iter().enumerate().find(|(_, &(from, to))| from >= to || to > raw.len()) {
+            return Err(JsError::new(&format!("still pose {k}: samples {from}..{to} are not inside the recording")));
+        }
         let c = &self.fit.calibration;
+        let mut gyr_rad_s: Vec<[f64; 3]> =
+            raw.iter().map(|v| [0, 1, 2].map(|a| (v[a] - c.offset[a]) * c.rad_s_per_raw)).collect();
+        let sigma_rad_s = c.sigma.iter().cloned().fold(0.0, f64::max) * c.rad_s_per_raw;
+        if let Some(offset) = residual_offset(&gyr_rad_s, t_s, &still, sigma_rad_s) {
+            offset.remove(&mut gyr_rad_s, t_s);
+        }
         let mut turns = Vec::with_capacity(n);
         for k in 0..n {
             let (from, to) = (bounds[2 * k] as usize, bounds[2 * k + 1] as usize);
             if from == 0 || from >= to || to > raw.len() {
                 return Err(JsError::new(&format!("turn {k}: samples {from}..{to} are not inside the recording")));
             }
+            if !raw[from..to].iter().flatten().chain(&t_s[from - 1..to]).all(|v| v.is_finite()) {
+                // Before the still ends are cut: a NaN anywhere in the turn is an error, not trimmed away.
+                return Err(JsError::new(&format!("turn {k} holds NaN samples or times")));
+            }
             let g = &gravity[6 * k..6 * k + 6];
-            turns.push(Turn {
-                gyr_rad_s: raw[from..to]
-                    .iter()
-                    .map(|v| [0, 1, 2].map(|a| (v[a] - c.offset[a]) * c.rad_s_per_raw))
-                    .collect(),
+            let mut turn = Turn {
+                gyr_rad_s: gyr_rad_s[from..to].to_vec(),
                 // Each sample holds the rate since the one before it.
                 dt_s: (from..to).map(|i| t_s[i] - t_s[i - 1]).collect(),
                 gravity_before: [g[0], g[1], g[2]],
                 gravity_after: [g[3], g[4], g[5]],
-            });
+            };
+            trim_to_motion(&mut turn, sigma_rad_s);
+            turns.push(turn);
         }
         let fit = calibrate_turns(&turns).map_err(js_err)?;
         let (sensitivity_pct, misalignment_deg) =

@@ -181,8 +181,10 @@ export class AccelStep implements WizardStep {
    * joins the next: the rotation from the pose before it to the pose after it). Each turn is
    * integrated from the middle of the pose before to the middle of the pose after: a static
    * window takes in the slow end of a turn (a hand settling, below the detector's 12 mg), which
-   * integrating from the window's edge would miss (≈ 0.5 % of a 100° turn); the still parts add
-   * only the offset's noise. */
+   * integrating from the window's edge would miss (≈ 0.5 % of a 100° turn); the fit then cuts
+   * each turn's still ends by the gyroscope's own rate (trim_to_motion), and takes the offset left
+   * after the start-up from every kept pose's samples (residual_offset): integrated over 2–4 s a
+   * turn, the start-up offset's error was the fit's largest systematic error. */
   private async fitGain(): Promise<void> {
     const s = this.host.session;
     s.gyroGain = undefined;
@@ -209,11 +211,15 @@ export class AccelStep implements WizardStep {
       if (to - from < 2 || to > this.gyrT.length) continue;
       turns.push({ from, to, accBefore: meanOf(this.poses[a].acc), accAfter: meanOf(this.poses[b].acc) });
     }
+    const still = kept
+      .map((i) => ({ from: index(this.poseTimes[i][0]), to: Math.min(index(this.poseTimes[i][1]) + 1, this.gyrT.length) }))
+      .filter((p) => p.to > p.from);
     try {
       s.gyroGain = await this.host.worker.request('gyro-gain', {
         t: Float64Array.from(this.gyrT),
         gyr: Float64Array.from(this.gyr),
         turns,
+        still,
       });
     } catch (err) {
       this.gainError = `Gyroscope sensitivity not fitted: ${(err as Error).message}`;

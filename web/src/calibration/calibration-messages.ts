@@ -28,7 +28,13 @@ export interface CalibrationProtocol {
    * accelerometer means of the poses before and after (the worker calibrates them with the
    * accelerometer fit). Needs the gyroscope offset and the accelerometer fit first. */
   'gyro-gain': {
-    request: { t: Float64Array; gyr: Float64Array; turns: { from: number; to: number; accBefore: number[]; accAfter: number[] }[] };
+    request: {
+      t: Float64Array;
+      gyr: Float64Array;
+      turns: { from: number; to: number; accBefore: number[]; accAfter: number[] }[];
+      /** The still poses' samples (first, one past the last): the offset left after the start-up is taken from them. */
+      still: { from: number; to: number }[];
+    };
     answer: GyroGainResult;
   };
   /** Static windows of a stretch of accelerometer samples, and their positions. */

@@ -58,12 +58,23 @@ function gyro(gyr: Float64Array, scales: CountScales): GyroResult {
 
 /** G from the turns between the still poses: the gravity directions are the accelerometer fit's
  * calibrated pose means, the rates the offset fit's. */
-function gyroGain(t: Float64Array, gyr: Float64Array, turns: CalibrationProtocol['gyro-gain']['request']['turns']): GyroGainResult {
+function gyroGain(
+  t: Float64Array,
+  gyr: Float64Array,
+  turns: CalibrationProtocol['gyro-gain']['request']['turns'],
+  still: CalibrationProtocol['gyro-gain']['request']['still'],
+): GyroGainResult {
   if (!gyroFit) throw new Error('the gyroscope offset is not measured (step 1), so its sensitivity cannot be fitted');
   if (!accelFit) throw new Error('the accelerometer is not calibrated yet, so the gravity directions are not known');
   const a = accelFit;
   const gravity = turns.flatMap((k) => [...a.apply(Float64Array.from(k.accBefore)), ...a.apply(Float64Array.from(k.accAfter))]);
-  const fit = gyroFit.fitGain(gyr, t, Uint32Array.from(turns.flatMap((k) => [k.from, k.to])), Float64Array.from(gravity));
+  const fit = gyroFit.fitGain(
+    gyr,
+    t,
+    Uint32Array.from(turns.flatMap((k) => [k.from, k.to])),
+    Float64Array.from(gravity),
+    Uint32Array.from(still.flatMap((p) => [p.from, p.to])),
+  );
   try {
     return {
       gain: Array.from(fit.gain()),
@@ -361,7 +372,7 @@ const forget = (sensor: 'gyro' | 'accel' | 'mag') => {
 serveRequests<CalibrationProtocol>(
   {
     gyro: (r) => gyro(r.gyr, r.scales),
-    'gyro-gain': (r) => gyroGain(r.t, r.gyr, r.turns),
+    'gyro-gain': (r) => gyroGain(r.t, r.gyr, r.turns, r.still),
     windows: (r) => windows(r.t, r.acc, r.scales),
     accel: (r) => {
       try {
