@@ -58,6 +58,8 @@ describe('sessions on three QEMU modules', () => {
   it('Record on modules asks each module once with one session id and names each that failed and why', async () => {
     const { page } = app;
     const heard = bridges.map((b) => listen(b.url));
+    // A retry of this test waits for its own session's hook, not the one before's.
+    await page.evaluate(() => document.body.removeAttribute('data-module-logging'));
     await page.waitForTimeout(300);
     // The third module hangs: its QEMU is stopped until every answer is in.
     process.kill(bridges[2].qemuPid!, 'SIGSTOP');
@@ -75,7 +77,7 @@ describe('sessions on three QEMU modules', () => {
     console.log(`Record on modules: ${hook}; ${JSON.stringify(states)}`);
     expect(states).toHaveLength(3);
     expect(states.map((s) => s[0])).toEqual(['failed', 'failed', 'failed']);
-    // No SD card in the QEMU image: the card refused, and STATUS said why.
+    // No SD card in the QEMU image: the card refused, and its answer to GET_STATUS said why.
     expect(states[0][1]).toContain('the SD card refused (no SD card)');
     expect(states[1][1]).toContain('the SD card refused (no SD card)');
     expect(states[2][1]).toMatch(/no answer from the module within 3 s/);

@@ -55,6 +55,7 @@ function calibratedSampleFrames(): Uint8Array[] {
  * format 2 adds the gyroscope matrix `gyr_m` after them. */
 const BLOCK_FIELDS = ['acc_x', 'acc_sigma_g', 'gyr_offset', 'gyr_sigma', 'mag_mr', 'mag_mr0'];
 const FORMAT_2_FIELDS = [...BLOCK_FIELDS, 'gyr_m'];
+const TYPE_STATUS = 0x02;
 const TYPE_CALIBRATION = 0x22;
 const TYPE_CAL_ACK = 0x23;
 
@@ -67,6 +68,7 @@ const OPCODES: Record<string, number> = {
   set_node_id: 6,
   save_calibration: 7,
   reboot: 8,
+  get_status: 0x0a,
   start_log_session: 0x0c,
 };
 const TYPE_COMMAND = 0x10;
@@ -113,6 +115,9 @@ export interface FakeModuleOptions {
   unanswered?: string[];
   /** Samples per 10 ms tick while streaming. */
   samplesPerTick?: number;
+  /** Answer GET_STATUS with a STATUS of this `sd_state` (0 absent … 4 full); without it, an ACK
+   * (which answers nothing: the host waits and gives up). */
+  sdState?: number;
 }
 
 export class FakeModule {
@@ -185,6 +190,12 @@ export class FakeModule {
         continue;
       }
       if (this.options.unanswered?.includes(name)) continue;
+      if (name === 'get_status' && this.options.sdState !== undefined) {
+        const status = new Array<number>(26).fill(0);
+        status[11] = this.options.sdState;
+        this.answer(TYPE_STATUS, status); // version 1: no reply fields; the first STATUS after the request answers it
+        continue;
+      }
       const refused = this.options.refuse?.[name];
       if (refused !== undefined) {
         this.answer(0x12, [reqSeq, TYPE_COMMAND, OPCODES[name] ?? 0, refused]);

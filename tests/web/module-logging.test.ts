@@ -1,7 +1,8 @@
 // *Record on modules* (web/src/live/module-logging.ts) over the live stack's real connection
 // manager, live worker logic and WASM framing, with three modules on their own ports: one
-// `start_log_session` each with one session id; a module whose card refuses and one that does
-// not answer are named with the reason while the third logs; Stop reaches only the one logging.
+// `start_log_session` each with one session id; a module whose card refuses (why: its answer to
+// GET_STATUS, else its last STATUS) and one that does not answer are named with the reason while
+// the first logs; Stop reaches only the one logging.
 import { afterEach, describe, expect, it } from 'vitest';
 import { ModuleRefused } from '../../web/src/live/module-channel';
 import { ModuleLinks } from '../../web/src/live/module-links';
@@ -32,18 +33,25 @@ describe('Record on modules', () => {
   it('starts every module with one session id, names the ones that failed and why, and stops the ones logging', async () => {
     const links = new ModuleLinks(new InProcessLiveWorker(), { changed: () => {}, rows: () => {} }, FAST);
     const thigh = await connect(links, 'thigh', {});
-    const shank = await connect(links, 'shank', { refuse: { start_log_session: 10 } });
+    // The shank's card is full now (its answer to GET_STATUS), whatever its last STATUS said; the
+    // hand answers no GET_STATUS, so its last STATUS tells why.
+    const shank = await connect(links, 'shank', { refuse: { start_log_session: 10 }, sdState: 4 });
     const foot = await connect(links, 'foot', { unanswered: ['start_log_session'] });
+    const hand = await connect(links, 'hand', { refuse: { start_log_session: 10 } });
     const logging = new ModuleLogging(400);
     let changes = 0;
     logging.onChange = () => changes++;
 
     await logging.start(
-      [thigh, shank, foot].map((m) => ({ name: m.name, channel: m.channel, sdState: () => (m.name === 'shank' ? 'absent' : undefined) })),
+      [thigh, shank, foot, hand].map((m) => ({
+        name: m.name,
+        channel: m.channel,
+        sdState: () => (m.name === 'thigh' ? undefined : 'absent'),
+      })),
       0x5ec00042,
     );
 
-    for (const m of [thigh, shank, foot]) {
+    for (const m of [thigh, shank, foot, hand]) {
       const starts = sent(m.device, 'start_log_session');
       expect(starts, m.name).toHaveLength(1);
       expect(starts[0].session_id).toBe(0x5ec00042);
@@ -53,9 +61,13 @@ describe('Record on modules', () => {
       ['thigh', 'logging'],
       ['shank', 'failed'],
       ['foot', 'failed'],
+      ['hand', 'failed'],
     ]);
-    expect(logging.entries[1].reason).toBe('the SD card refused (no SD card)');
+    expect(sent(shank.device, 'get_status')).toHaveLength(1);
+    expect(sent(foot.device, 'get_status')).toHaveLength(0);
+    expect(logging.entries[1].reason).toBe('the SD card refused (card full)');
     expect(logging.entries[2].reason).toBe('no answer from the module within 0.4 s');
+    expect(logging.entries[3].reason).toBe('the SD card refused (no SD card)');
     expect(logging.running).toBe(true);
     expect(changes).toBeGreaterThanOrEqual(4); // the start, then each module's answer
 
@@ -63,6 +75,7 @@ describe('Record on modules', () => {
     expect(sent(thigh.device, 'stop_log')).toHaveLength(1);
     expect(sent(shank.device, 'stop_log')).toHaveLength(0);
     expect(sent(foot.device, 'stop_log')).toHaveLength(0);
+    expect(sent(hand.device, 'stop_log')).toHaveLength(0);
     expect(logging.entries[0].state).toBe('stopped');
     expect(logging.running).toBe(false);
     await links.closeAll();

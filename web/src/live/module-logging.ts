@@ -12,6 +12,9 @@ import { sdStateInWords } from './sd-card-state';
 /** The module answers at once (the file is opened before the ACK); the link adds its latency
  * (RN-41: up to ≈ 0.1 s, more while the card is slow to open a file). */
 export const LOG_ANSWER_TIMEOUT_MS = 3000;
+/** How long a refused module is given to answer GET_STATUS (the card's state now, not the
+ * once-a-second STATUS's, which may not have come yet). */
+const STATUS_ANSWER_TIMEOUT_MS = 1000;
 
 export type ModuleLogState = 'starting' | 'logging' | 'failed' | 'stopping' | 'stopped';
 
@@ -80,11 +83,30 @@ export class ModuleLogging {
           e.state = 'logging';
         } catch (err) {
           e.state = 'failed';
-          e.reason = logFailure(err, e.module.sdState?.());
+          e.reason = logFailure(err, await this.sdStateAfter(err, e.module));
         }
         this.onChange?.();
       }),
     );
+  }
+
+  /** Why the card refused: after `sd_error` the module is asked for its STATUS (docs/protocol.md:
+   * "read STATUS sd_state"), and its last once-a-second STATUS stands in when it does not answer. */
+  private async sdStateAfter(err: unknown, module: LoggingModule): Promise<string | undefined> {
+    if (err instanceof ModuleRefused && err.reason === 'sd_error') {
+      try {
+        const status = await ask(
+          module.channel,
+          { kind: 'command', name: 'get_status' },
+          'status',
+          Math.min(STATUS_ANSWER_TIMEOUT_MS, this.timeoutMs),
+        );
+        return String(status.sd_state);
+      } catch {
+        // No answer: the last STATUS heard, if any.
+      }
+    }
+    return module.sdState?.();
   }
 
   /** Stop every module that logs (`stop_log`); a module that fails to stop is named. */
@@ -99,7 +121,7 @@ export class ModuleLogging {
           e.state = 'stopped';
         } catch (err) {
           e.state = 'failed';
-          e.reason = `stopping: ${logFailure(err, e.module.sdState?.())}`;
+          e.reason = `stopping: ${logFailure(err, await this.sdStateAfter(err, e.module))}`;
         }
         this.onChange?.();
       }),
