@@ -9,3 +9,9 @@ const script = fileURLToPath(new URL('./run-tool.sh', import.meta.url));
 export function runTool(name, args = [], options = {}) {
   return execFileSync('bash', [script, name, ...args], { stdio: ['ignore', 'ignore', 'inherit'], ...options });
 }
+
+/** Build these tools without running them (a test suite's global set-up: the first build of the
+ * crate with the tools' features takes minutes, longer than any one test's hook may). */
+export function buildTools(names) {
+  execFileSync('bash', [script, '--build', ...names], { stdio: ['ignore', 'inherit', 'inherit'] });
+}

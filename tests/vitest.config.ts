@@ -6,6 +6,7 @@ export default defineConfig({
     root: '.',
     include: ['tests/web/**/*.test.ts'],
     environment: 'node',
+    globalSetup: ['tests/web/global-setup.ts'],
     testTimeout: 30_000,
   },
 });
