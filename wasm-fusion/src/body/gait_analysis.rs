@@ -6,6 +6,7 @@
 
 use nalgebra::Vector3;
 
+use super::displacement_steps::{displacement_steps, DisplacementStepSettings};
 use super::foot_pitch::{foot_pitch_deg, module_orientations, value_at};
 use super::foot_placement::{placement_on_foot, segment_from_stance_rate, stance_least_rate_rad_s, Placement};
 use super::foot_trajectory::{stride_trajectory, zero_velocity_index, StrideTrajectory};
@@ -179,7 +180,10 @@ impl Signals<'_> {
         (from < to).then(|| zero_velocity_index(&self.even.gyr_rad_s, self.even.dt_s, from..to)).flatten()
     }
 
-    fn candidate(&self, axis: Vector3<f64>) -> Result<Candidate, String> {
+    /// The analysis with swing axis `axis`; with `displacement_steps`, a foot's steps that show
+    /// no toes-up turn are added from its displacement (left out of the votes on the axis' sign,
+    /// which compare the swing lobes).
+    fn candidate(&self, axis: Vector3<f64>, with_displacement_steps: bool) -> Result<Candidate, String> {
         let (even, s) = (self.even, &self.settings);
         let sagittal = |w: &[f64; 3]| Vector3::from(*w).dot(&axis);
         let g_swing: Vec<f64> = self.gyr_lp.iter().map(sagittal).collect();
@@ -188,7 +192,20 @@ impl Signals<'_> {
                 .iter()
                 .map(sagittal)
                 .collect();
-        let swings = detect_swings(&even.t_s, &g_swing, &g_timing, &even.acc_m_s2, even.dt_s, s);
+        let mut swings = detect_swings(&even.t_s, &g_swing, &g_timing, &even.acc_m_s2, even.dt_s, s);
+        if with_displacement_steps && s.segment == Segment::Foot {
+            let settings = DisplacementStepSettings::default();
+            swings.extend(displacement_steps(
+                &even.t_s,
+                &even.acc_m_s2,
+                &even.gyr_rad_s,
+                &g_timing,
+                even.dt_s,
+                &swings,
+                &settings,
+            ));
+            swings.sort_by(|a, b| a.heel_strike_s.total_cmp(&b.heel_strike_s));
+        }
         let flat: Vec<std::ops::Range<usize>> = match s.segment {
             Segment::Foot => swings
                 .iter()
@@ -204,6 +221,11 @@ impl Signals<'_> {
         let mut pairs = Vec::new();
         for j in 0..swings.len().saturating_sub(1) {
             let (this, next) = (&swings[j], &swings[j + 1]);
+            // A step found by the foot's displacement is an event, not a stride's end: a
+            // shuffle's timing is not walking's, and a leg moved while standing moves the foot too.
+            if this.from_displacement || next.from_displacement {
+                continue;
+            }
             let stride_time_s = next.heel_strike_s - this.heel_strike_s;
             if stride_time_s < s.min_stride_s || stride_time_s > s.max_stride_s || next.toe_off_s <= this.heel_strike_s
             {
@@ -361,19 +383,21 @@ pub fn analyse_gait(series: &SampleSeries, settings: &GaitEventSettings) -> Resu
     let (acc_f32, gyr_f32) = even.flat_f32();
     let orientations = module_orientations(&SampleSeries::new(&even.t_s, &acc_f32, &gyr_f32, &[])?)?;
     let mut signals = Signals { even: &even, gyr_lp, orientations, settings };
-    let plus = signals.candidate(axis.axis_sensor)?;
-    let minus = signals.candidate(-axis.axis_sensor)?;
+    let plus = signals.candidate(axis.axis_sensor, false)?;
+    let minus = signals.candidate(-axis.axis_sensor, false)?;
     let mut votes = vec![("lobes", axis.lobe_balance)];
     votes.extend(compare(&plus, &minus, &signals.gyr_lp, dt_s, segment));
     let (take_plus, swing_direction) = weigh(&votes);
     let mut chosen = if take_plus { plus } else { minus };
     if placement_found && placement == Placement::Foot {
         placement = placement_on_foot(&chosen.up, &chosen.axis).0;
-        // Found on the heel counter: its events again, with that placement's heel-strike rule.
+        // Found on the heel counter: its events with that placement's heel-strike rule.
         if placement == Placement::HeelCounter {
             signals.settings.impact_before_loading_turn = true;
-            chosen = signals.candidate(chosen.axis)?;
         }
+    }
+    if segment == Segment::Foot {
+        chosen = signals.candidate(chosen.axis, true)?;
     }
     let settings = signals.settings;
 
@@ -605,6 +629,7 @@ impl GaitAnalysis {
                                 ("heel_strike_from_impact".into(), Json::Bool(w.impact)),
                                 ("turn_deg".into(), Json::Num(w.turn_deg)),
                                 ("kind".into(), Json::Str((*kind).into())),
+                                ("from_displacement".into(), Json::Bool(w.from_displacement)),
                             ])
                         })
                         .collect(),

@@ -169,8 +169,12 @@ pub struct SwingEvents {
     /// The swing lobe: first sample above zero and first after it at or below, and its turn, °.
     pub lobe: (usize, usize),
     pub turn_deg: f64,
-    /// Accepted by the first/last-step rule (a smaller turn than a full swing).
+    /// Accepted by the first/last-step rule (a smaller turn than a full swing), or found by
+    /// the foot's displacement.
     pub end_step: bool,
+    /// Found by the foot's displacement between two still phases, not by a swing lobe
+    /// ([`super::displacement_steps`]); `lobe` is then the move between them.
+    pub from_displacement: bool,
 }
 
 /// Linear interpolation of the time where `g` crosses `level` between samples i−1 and i.
@@ -344,6 +348,7 @@ pub fn detect_swings(
             lobe: (a, b),
             turn_deg: measure(&(a, b)).0,
             end_step: !full.contains(&(a, b)),
+            from_displacement: false,
         });
     }
     // Foot flat and heel off of each stance between a heel strike and the next toe off (a

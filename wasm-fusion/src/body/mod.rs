@@ -14,7 +14,8 @@
 //!   gait events, strides and activity from one foot (or shank) module, mounted any way round;
 //!   [`gait_time_base`] (gaps in the time stamps), [`foot_placement`] (where the module sits),
 //!   [`swing_direction`] (the swing axis's sign from several cues), [`foot_trajectory`] (stride
-//!   length, speed, clearance by zero-velocity updates);
+//!   length, speed, clearance by zero-velocity updates), [`displacement_steps`] (steps with no
+//!   toes-up turn, from the foot's displacement between still phases);
 //!   [`bilateral_gait`]: both feet together; [`zero_phase_lowpass`]: the filter they smooth with;
 //! * [`bvh_export`], [`session_csv`]: BVH of a limb session, CSV of joint angles and gait events;
 //! * [`track_resample`]: the modules' orientation tracks on one time axis.
@@ -29,6 +30,7 @@ pub mod bilateral_gait;
 pub mod bvh_export;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod c3d_export;
+pub mod displacement_steps;
 pub mod flexion_windows;
 pub mod foot_pitch;
 pub mod foot_placement;
