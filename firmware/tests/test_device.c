@@ -233,6 +233,9 @@ static void test_bad_input_is_nacked_or_dropped(void **state) {
     motion.u.command.arg.sim_motion = (sim_motion_t){SIM_TUMBLE, NAN};
     send_msg(&r, &motion);
     expect_nack(NACK_BAD_ARGUMENT);
+    motion.u.command.arg.sim_motion = (sim_motion_t){SIM_TAP, 16.5f}; /* a tap's peak is in g: ≤ 16 */
+    send_msg(&r, &motion);
+    expect_nack(NACK_BAD_ARGUMENT);
     msg_t errs = {.type = MSG_COMMAND, .u.command = {.opcode = OP_SIM_SET_ERROR_MODEL}};
     identity_error_model(&errs.u.command.arg.sim_error_model);
     errs.u.command.arg.sim_error_model.acc_matrix[4] = NAN;

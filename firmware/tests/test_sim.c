@@ -1,7 +1,7 @@
 /* The simulated sensor's motion and error model (sim/sim_motion.c, sim/lsm9ds0_sim.c): the six
  * positions of the paper held by a pose, raw = M · ideal + offset through the real driver, the
  * noise level, the body rate of every profile against the derivative of its orientation, the
- * tumble's coverage of the sphere, and turns between poses (SIM_TURN). */
+ * tumble's coverage of the sphere, turns between poses (SIM_TURN) and the tap (SIM_TAP). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -372,6 +372,38 @@ static void test_tumble_covers_the_sphere(void **state) {
     }
 }
 
+/* SIM_TAP: a sin² knock along sensor x of the given peak (g) for SIM_TAP_US, on top of gravity, from
+ * the command's time; no rotation; before and after it the module holds its pose. */
+static void test_tap_is_a_knock_along_x(void **state) {
+    (void)state;
+    const float pose[4] = {H, H, 0, 0}; /* Y up: gravity on y, the knock across it */
+    const uint64_t t0_us = 5000000;
+    sim_motion_config_t m = {0};
+    sim_motion_set_pose(&m, pose, 0);
+    sim_motion_start(&m, SIM_TAP, 1.9f, t0_us);
+    sim_reading_t r;
+    double impulse_g_s = 0, peak_g = 0, peak_at_us = 0;
+    for (uint64_t t = t0_us - 20000; t < t0_us + 60000; t += 10) {
+        sim_motion_at(&m, t, &r);
+        for (int k = 0; k < 4; k++) assert_float_equal(r.quat_wxyz[k], pose[k], 1e-6f);
+        for (int k = 0; k < 3; k++) assert_float_equal(r.gyr_dps[k], 0.0f, 0.0f);
+        assert_float_equal(r.acc_g[1], 1.0f, 1e-6f);
+        assert_float_equal(r.acc_g[2], 0.0f, 1e-6f);
+        if (t < t0_us || t >= t0_us + SIM_TAP_US) assert_float_equal(r.acc_g[0], 0.0f, 1e-6f);
+        impulse_g_s += r.acc_g[0] * 10e-6;
+        if (r.acc_g[0] > peak_g) peak_g = r.acc_g[0], peak_at_us = (double)(t - t0_us);
+    }
+    printf("tap 1.9 g: peak %.4f g at %.0f µs, impulse %.5f g·s (%.5f expected)\n", peak_g, peak_at_us, impulse_g_s,
+           1.9 * SIM_TAP_US * 1e-6 / 2);
+    assert_true(fabs(peak_g - 1.9) < 1e-4);
+    assert_true(fabs(peak_at_us - SIM_TAP_US / 2.0) <= 10.0);
+    assert_true(fabs(impulse_g_s - 1.9 * SIM_TAP_US * 1e-6 / 2) < 1e-5); /* ∫ sin² = T / 2 */
+    /* A negative peak knocks the other way; a later tap starts again from its own time. */
+    sim_motion_start(&m, SIM_TAP, -1.0f, t0_us + 100000);
+    sim_motion_at(&m, t0_us + 100000 + SIM_TAP_US / 2, &r);
+    assert_float_equal(r.acc_g[0], -1.0f, 1e-5f);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_six_poses_read_one_g),
@@ -381,6 +413,7 @@ int main(void) {
         cmocka_unit_test(test_gyro_is_the_derivative_of_the_orientation),
         cmocka_unit_test(test_tumble_covers_the_sphere),
         cmocka_unit_test(test_turn_reaches_the_pose_at_the_rate),
+        cmocka_unit_test(test_tap_is_a_knock_along_x),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

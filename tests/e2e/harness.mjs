@@ -367,7 +367,7 @@ export async function receiveFromDevice(url, ms) {
 // for `fusion.encodeCommand(seq, opcode, args)`.
 
 export const SIM_OPCODE = { setMotion: 0x80, setPose: 0x82, setErrorModel: 0x83, setClockPpm: 0x84, setGyrMatrix: 0x85 };
-export const SIM_PROFILE = { still: 0, spinZ: 1, rockX: 2, tumble: 3, turn: 4 };
+export const SIM_PROFILE = { still: 0, spinZ: 1, rockX: 2, tumble: 3, turn: 4, tap: 5 };
 
 const IDENTITY3 = [1, 0, 0, 0, 1, 0, 0, 0, 1];
 
@@ -391,7 +391,7 @@ function f32le(values) {
   return out;
 }
 
-/** sim_set_motion (0x80): profile (number or a SIM_PROFILE name) and its rate, °/s. */
+/** sim_set_motion (0x80): profile (number or a SIM_PROFILE name) and its rate, °/s (a tap's peak, g). */
 export function simMotionArgs(profile, rateDps = 0) {
   const p = typeof profile === 'string' ? SIM_PROFILE[profile] : profile;
   if (p === undefined) throw new Error(`unknown profile ${profile}`);

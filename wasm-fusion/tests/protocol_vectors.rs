@@ -974,9 +974,19 @@ fn device_cases() -> BTreeMap<String, Value> {
                 vec![ack(54, SIM_SET_MOTION)],
             )
             .send(
-                "sim_set_motion profile 5, past the last one (turn): NACK bad_argument",
-                cmd(Command::SimSetMotion { profile: sim_motion::TURN + 1, rate_dps: 10.0 }, 55),
+                "sim_set_motion profile 6, past the last one (tap): NACK bad_argument",
+                cmd(Command::SimSetMotion { profile: sim_motion::TAP + 1, rate_dps: 10.0 }, 55),
                 vec![nack(55, COMMAND, SIM_SET_MOTION, nack_reason::BAD_ARGUMENT)],
+            )
+            .send(
+                "sim_set_motion tap (profile 5, a knock of peak 1.9 g along x): ACK",
+                cmd(Command::SimSetMotion { profile: sim_motion::TAP, rate_dps: 1.9 }, 56),
+                vec![ack(56, SIM_SET_MOTION)],
+            )
+            .send(
+                "sim_set_motion tap of 16.5 g (a tap's argument is its peak in g, at most 16): NACK bad_argument",
+                cmd(Command::SimSetMotion { profile: sim_motion::TAP, rate_dps: 16.5 }, 57),
+                vec![nack(57, COMMAND, SIM_SET_MOTION, nack_reason::BAD_ARGUMENT)],
             )
             .done("CRC-valid requests the device cannot act on: one NACK each, naming the request and why"),
     );

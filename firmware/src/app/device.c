@@ -237,8 +237,8 @@ static void handle_command(device_t *d, uint8_t seq, const msg_command_t *c, uin
 #if FW_SIMULATED
     /* Test-only commands: compiled into the simulated-sensor builds only. */
     case OP_SIM_SET_MOTION:
-        if (c->arg.sim_motion.profile > SIM_TURN || !isfinite(c->arg.sim_motion.rate_dps) ||
-            fabsf(c->arg.sim_motion.rate_dps) > 2000.0f) {
+        if (c->arg.sim_motion.profile > SIM_TAP || !isfinite(c->arg.sim_motion.rate_dps) ||
+            fabsf(c->arg.sim_motion.rate_dps) > (c->arg.sim_motion.profile == SIM_TAP ? SIM_TAP_MAX_G : 2000.0f)) {
             nack(d, seq, MSG_COMMAND, op, NACK_BAD_ARGUMENT);
             return;
         }

@@ -99,8 +99,9 @@ enum self_test_result { ST_NOT_CHECKED = 0, ST_PASS = 1, ST_FAIL = 2 };
 
 enum sd_state { SD_ABSENT = 0, SD_IDLE = 1, SD_LOGGING = 2, SD_ERROR = 3, SD_FULL = 4 };
 
-/* SIM_TURN: each later sim_set_pose turns the module to the new pose at the rate (sim_motion.h). */
-enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2, SIM_TUMBLE = 3, SIM_TURN = 4 };
+/* SIM_TURN: each later sim_set_pose turns the module to the new pose at the rate (sim_motion.h).
+ * SIM_TAP: one knock (the argument is its peak, g), then still (sim_motion.h). */
+enum sim_motion { SIM_STILL = 0, SIM_SPIN_Z = 1, SIM_ROCK_X = 2, SIM_TUMBLE = 3, SIM_TURN = 4, SIM_TAP = 5 };
 
 /* calibration_t.flags: the paper's dead bands (components below 3σ set to 0). */
 #define CAL_ACC_DEADBAND 0x0001u

@@ -137,6 +137,10 @@ void sim_motion_at(const sim_motion_config_t *m, uint64_t t_us, sim_reading_t *o
     }
     rotate(out->quat_wxyz, up_nwu, true, out->acc_g);
     rotate(out->quat_wxyz, b_nwu_gauss, true, out->mag_gauss);
+    if (m->profile == SIM_TAP && dt_us < SIM_TAP_US) {
+        const float s = sinf(PI_F * (float)dt_us / (float)SIM_TAP_US);
+        out->acc_g[0] += m->rate_dps * s * s; /* the knock, on top of gravity */
+    }
 }
 
 bool sim_pose_ok(const float q[4]) {

@@ -8,7 +8,12 @@
  * current orientation to the new pose about a fixed body axis (the shortest rotation, angle θ),
  * as a hand does: the rate rises and falls as |rate_dps| · sin²(π t / T), T = 2θ / |rate_dps|,
  * so the rate is continuous and the gyroscope reads the true body rate throughout; then it holds
- * the pose. A pose set during a turn starts the next turn from where the module is. */
+ * the pose. A pose set during a turn starts the next turn from where the module is.
+ *
+ * Tap (profile SIM_TAP): a knock of the modules held together. The acceleration along the sensor x
+ * axis rises and falls as peak · sin²(π t / T), T = SIM_TAP_US, peak = rate_dps read in g (signed),
+ * on top of the gravity reaction; no rotation, so the gyroscope reads no rate. Then it holds the
+ * pose (a sync event for wasm-fusion's sync_event.rs, started on true time like every profile). */
 #ifndef SIM_SIM_MOTION_H
 #define SIM_SIM_MOTION_H
 
@@ -17,10 +22,13 @@
 
 /* Tumble: spin turns per sweep of the field direction from its start to its opposite. */
 #define SIM_TUMBLE_TURNS 10
+/* A tap's length, µs, and the largest peak a tap command takes, g. */
+#define SIM_TAP_US 30000u
+#define SIM_TAP_MAX_G 16.0f
 
 typedef struct {
     uint8_t profile;    /* enum sim_motion (protocol/messages.h) */
-    float rate_dps;     /* spin rate, the peak rate of the rocking, or the tumble's spin rate */
+    float rate_dps;     /* spin rate, the peak rate of the rocking or a turn, the tumble's spin rate; a tap's peak, g */
     uint64_t t0_us;     /* when the profile started */
     bool posed;         /* pose_wxyz is set (zero-initialised config = the default base) */
     float pose_wxyz[4]; /* unit quaternion, sensor-to-NWU */

@@ -467,6 +467,9 @@ pub mod sim_motion {
     /// pose about a fixed body axis, the rate rising and falling as |rate| · sin²(π t / T),
     /// T = 2θ / |rate|; then it holds the pose.
     pub const TURN: u8 = 4;
+    /// A knock: acceleration along sensor x of `rate_dps` read as the peak in g (|peak| ≤ 16),
+    /// rising and falling as sin²(π t / 30 ms), no rotation; then it holds the pose.
+    pub const TAP: u8 = 5;
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
