@@ -18,6 +18,16 @@
 //
 // Time compressed: `--ppm-scale 10` runs 3 min at −400/0/+400 ppm, the same accumulated drift as
 // 30 min at ±40 ppm (72 ms apart at the end), with 10 × fewer beacons for the fit (conservative).
+//
+// `--taps`: modules logging alone, no beacons at all. Four taps (`sim_set_motion` profile 5, a
+// knock) go to the three modules at once 8 s into the session and again 22 s before its end, as a
+// user knocks the modules together; each module's streamed bytes are opened as one session by the
+// app's own reader (`openRecording`, `absorb`, `completeSession`: wasm-fusion's
+// sync/session_alignment.rs and sync/sync_event.rs find the taps and fit offset and drift). The
+// spins, sent at other times, are the ground truth as above, mapped by that alignment. A tap
+// reaches each module after its own delivery delay, which a real knock does not have: the figures
+// are given as measured and less the taps' measured delivery spread (half each tap's ACK round
+// trip, the modules' difference interpolated between the start and the end).
 import { loadavg } from 'node:os';
 import WebSocket from 'ws';
 import { SIM_OPCODE, simClockPpmArgs, simMotionArgs, simPoseArgs, startFirmwareBridge } from '../tests/e2e/harness.mjs';
@@ -70,11 +80,16 @@ function connect(url) {
     /** Answers by (opcode, seq) → host ms of arrival. */
     answers: new Map(),
     beacons: 0,
+    /** Everything the module sent (`--taps`: opened as its log by the app's reader), and when
+     * each sample arrived (host ms: a rough clock to find the spins in the samples). */
+    chunks: [],
+    arrivedMs: [],
   };
   ws.binaryType = 'nodebuffer';
   ws.on('message', (data) => {
     const bytes = new Uint8Array(data);
     const arrivedMs = hostNowMs();
+    m.chunks.push(bytes);
     session.push(bytes);
     session.takeSamples(); // the live worker's rows; this benchmark reads the samples below
     for (const msg of decoder.push(bytes)) {
@@ -82,6 +97,7 @@ function connect(url) {
       if (msg.type === 'sample') {
         if (m.info) m.t0_us ??= msg.t_us;
         m.t_us.push(msg.t_us);
+        m.arrivedMs.push(arrivedMs);
         m.mag_x.push(msg.mag[0]);
         m.mag_y.push(msg.mag[1]);
         m.gyr_z.push(msg.gyr[2]);
@@ -172,22 +188,256 @@ function onsetUs(m, fromUs) {
 const spread = (xs) => Math.max(...xs) - Math.min(...xs);
 const fmt = (xs, digits = 2) => xs.map((x) => x.toFixed(digits)).join(' / ');
 
+/** One spin event: the spin to all three at once (tried again while a round trip is long), then
+ * back to the still pose; its onset in each module's samples. `snapshot()` is taken at each
+ * attempt (the live clocks then); `deviceUsAt(state, k, hostMs)` maps a host time onto module k's
+ * clock, roughly (the onset is searched from 0.3 s before the send). */
+async function spinEvent(modules, snapshot, deviceUsAt) {
+  let best;
+  for (let attempt = 0; attempt < ATTEMPTS; attempt++) {
+    const spin = await together(modules, SIM_OPCODE.setMotion, simMotionArgs('spinZ', SPIN_DPS));
+    await sleep(800);
+    await together(modules, SIM_OPCODE.setPose, simPoseArgs([1, 0, 0, 0]));
+    await sleep(700);
+    if (!best || Math.max(...spin.rttMs) < Math.max(...best.rttMs)) best = { ...spin, state: snapshot() };
+    if (Math.max(...spin.rttMs) <= GOOD_RTT_MS) break;
+  }
+  if (!Number.isFinite(Math.max(...best.rttMs))) throw new Error('a module did not acknowledge the spin');
+  // The search for the onset starts 0.3 s before the send, the 0.2 s before it still (an attempt
+  // before ended 0.7 s before).
+  best.onsetsUs = modules.map((m, k) => onsetUs(m, deviceUsAt(best.state, k, best.sentMs - 300)));
+  return best;
+}
+
+/** Joint angles: module 1, 2, 3 = proximal, middle, distal segment (−, 0, + ppm), each late by
+ * its misalignment (ms, per event) against the middle one. */
+function jointAngleLines(misalignMs) {
+  const shifts = misalignMs.map((x) => x.map((v) => v - x[1]).join(',')).join(';');
+  const angles = runTool('clock_sync', ['--shifts-ms', shifts], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'inherit'] });
+  return `joint-angle error from these misalignments (simulated arm and leg, RMS over the session):\n  ${angles
+    .trim()
+    .split('\n')
+    .join('\n  ')}`;
+}
+
+/** The beacon mode: a beacon a second to each module, its clock fitted by the live session. */
+async function runBeacons(modules, { sessionS, events, ppm }) {
+  const running = { on: true };
+  const startMs = hostNowMs();
+  const beaconing = modules.map((m) => beaconLoop(m, running));
+  const results = [];
+  try {
+    for (let e = 0; e < events; e++) {
+      const atS = events === 1 ? sessionS - 10 : 30 + ((sessionS - 40) * e) / (events - 1);
+      await sleep(Math.max(0, startMs + atS * 1000 - hostNowMs()));
+      // The device time of a host time on each module's live clock at the attempt.
+      const best = await spinEvent(
+        modules,
+        () => modules.map((m) => m.session.clock()),
+        (liveClocks, k, hostMs) => {
+          const [tRefS, hostRefMs, driftPpm] = liveClocks[k];
+          return modules[k].t0_us + (tRefS + (hostMs - hostRefMs) / 1000 / (1 - driftPpm * 1e-6)) * 1e6;
+        },
+      );
+      best.liveClocks = best.state;
+      best.atS = (best.sentMs - startMs) / 1000;
+      results.push(best);
+      console.log(
+        `  event ${e + 1} at ${best.atS.toFixed(0)} s: ACK round trips ${fmt(best.rttMs, 1)} ms, live drifts ${fmt(
+          best.liveClocks.map((c) => c[2]),
+          1,
+        )} ppm`,
+      );
+    }
+  } finally {
+    running.on = false;
+    await Promise.all(beaconing);
+  }
+  const finalClocks = modules.map((m) => m.session.clock());
+  // Misalignment of each module at each event: its onset on the fitted time base less the host
+  // time it happened at (sent + half the round trip), ms.
+  const misalign = (clocks, r) => modules.map((m, k) => hostMsOf(m, clocks[k], r.onsetsUs[k]) - (r.sentMs + r.rttMs[k] / 2));
+  const rows = results.map((r) => ({
+    atS: r.atS,
+    rawMs: spread(modules.map((m, k) => hostMsOf(m, finalClocks[k], r.onsetsUs[k]) - r.sentMs)),
+    finalMs: misalign(finalClocks, r),
+    liveMs: misalign(r.liveClocks, r),
+    boundMs: Math.max(...r.rttMs) / 2,
+  }));
+  console.log('\nper module (fitted over the whole session):');
+  modules.forEach((m, k) => {
+    const [, , driftPpm, beacons] = finalClocks[k];
+    const bootMs = hostMsOf(m, finalClocks[k], 0) - startMs;
+    console.log(
+      `  ${m.url}: set ${ppm[k]} ppm, fitted drift ${driftPpm.toFixed(1)} ppm, offset ${bootMs.toFixed(1)} ms (its t_us 0 on the host's time base, from the session's start), ${beacons} beacons`,
+    );
+  });
+  console.log(
+    `\n${'event at s'.padEnd(11)} ${'onsets ms'.padStart(10)} ${'fit ms'.padStart(8)} ${'live ms'.padStart(8)} ${'± ms'.padStart(6)}`,
+  );
+  for (const r of rows)
+    console.log(
+      `${r.atS.toFixed(0).padEnd(11)} ${r.rawMs.toFixed(2).padStart(10)} ${spread(r.finalMs).toFixed(2).padStart(8)} ${spread(r.liveMs)
+        .toFixed(2)
+        .padStart(8)} ${r.boundMs.toFixed(2).padStart(6)}`,
+    );
+  const last = rows[rows.length - 1];
+  const largest = (key) => Math.max(...rows.map((r) => spread(r[key])));
+  console.log(
+    `\nresidual misalignment from beacons (spread of the three modules; ± half the largest ACK round trip):` +
+      `\n  fitted over the session: at the end ${spread(last.finalMs).toFixed(2)} ms (± ${last.boundMs.toFixed(2)}), largest ${largest('finalMs').toFixed(2)} ms` +
+      `\n  live (the fit as the live view had it): at the end ${spread(last.liveMs).toFixed(2)} ms, largest ${largest('liveMs').toFixed(2)} ms` +
+      `\n  (onsets unfitted for the delivery delay: largest spread ${Math.max(...rows.map((r) => r.rawMs)).toFixed(2)} ms)`,
+  );
+  console.log(jointAngleLines(rows.map((r) => r.finalMs)));
+}
+
+/** The taps' peak, g: within the default ±2 g range (gravity lies across the knock). */
+const TAP_G = 1.9;
+/** The beats between a burst's taps, s: irregular (a steady beat gives the correlation side peaks). */
+const TAP_BEATS_S = [0.55, 0.72, 0.48];
+/** When the bursts start: s into the session, and s before its end. */
+const TAPS_START_S = 8;
+const TAPS_BEFORE_END_S = 22;
+
+/** A burst of taps to the three modules at once: each tap's send and round trips. */
+async function tapBurst(modules) {
+  const taps = [];
+  for (let i = 0; i <= TAP_BEATS_S.length; i++) {
+    const t = await together(modules, SIM_OPCODE.setMotion, simMotionArgs('tap', TAP_G));
+    if (!Number.isFinite(Math.max(...t.rttMs))) throw new Error('a module did not acknowledge a tap');
+    taps.push(t);
+    if (i < TAP_BEATS_S.length) await sleep(Math.max(0, t.sentMs + TAP_BEATS_S[i] * 1000 - hostNowMs()));
+  }
+  const atMs = taps.reduce((a, t) => a + t.sentMs, 0) / taps.length;
+  // Each module's mean delivery delay over the burst (half the round trip), less module 1's.
+  const delayMs = modules.map((_, k) => taps.reduce((a, t) => a + t.rttMs[k] / 2, 0) / taps.length);
+  return { atMs, taps, lateMs: delayMs.map((d) => d - delayMs[0]), largestRttMs: Math.max(...taps.flatMap((t) => t.rttMs)) };
+}
+
+/** A module's device time at a host time, roughly: its samples' least-delayed arrival over the
+ * 10 s before (no beacons: only to find the spin in the samples, ± a few ms of link latency). */
+function roughDeviceUs(m, hostMs) {
+  let best = Number.POSITIVE_INFINITY;
+  for (let i = m.arrivedMs.length - 1; i >= 0 && m.arrivedMs[i] > hostMs - 10000; i--)
+    best = Math.min(best, m.arrivedMs[i] - m.t_us[i] / 1000);
+  if (!Number.isFinite(best)) throw new Error(`${m.url}: no samples in the 10 s before ${hostMs} ms`);
+  return (hostMs - best) * 1000;
+}
+
+/** The taps mode: no beacons; taps at the start and the end, spins as the ground truth. */
+async function runTaps(modules, { sessionS, events, ppm }) {
+  const startMs = hostNowMs();
+  const spinsAtS = Array.from({ length: events }, (_, e) => (events === 1 ? sessionS - 10 : 30 + ((sessionS - 40) * e) / (events - 1)));
+  const plan = [
+    { atS: TAPS_START_S, kind: 'taps' },
+    { atS: sessionS - TAPS_BEFORE_END_S, kind: 'taps' },
+    ...spinsAtS.map((atS) => ({ atS, kind: 'spin' })),
+  ].sort((a, b) => a.atS - b.atS);
+  const bursts = [];
+  const spins = [];
+  for (const step of plan) {
+    await sleep(Math.max(0, startMs + step.atS * 1000 - hostNowMs()));
+    if (step.kind === 'taps') {
+      const b = await tapBurst(modules);
+      bursts.push(b);
+      console.log(
+        `  taps at ${((b.atMs - startMs) / 1000).toFixed(0)} s: ${b.taps.length}, delivery later than module 1's ${fmt(b.lateMs, 2)} ms (largest ACK round trip ${b.largestRttMs.toFixed(1)} ms)`,
+      );
+    } else {
+      const r = await spinEvent(
+        modules,
+        () => null,
+        (_, k, hostMs) => roughDeviceUs(modules[k], hostMs),
+      );
+      r.atS = (r.sentMs - startMs) / 1000;
+      spins.push(r);
+      console.log(`  spin event ${spins.length} at ${r.atS.toFixed(0)} s: ACK round trips ${fmt(r.rttMs, 1)} ms`);
+    }
+  }
+  // Each module's stream as its log file, opened together as one session by the app's reader.
+  let rec;
+  const t0Us = [];
+  modules.forEach((m, k) => {
+    // A log file is a 0x00 delimiter and the link's frames (as the app's live recorder writes it).
+    const bytes = new Uint8Array(1 + m.chunks.reduce((n, c) => n + c.length, 0));
+    let at = 1;
+    for (const c of m.chunks) {
+      bytes.set(c, at);
+      at += c.length;
+    }
+    const one = fusion.openRecording(bytes);
+    one.setFileName(`module ${k + 1}`);
+    if (one.moduleCount !== 1 || one.tS(0).length !== m.t_us.length)
+      throw new Error(`${m.url}: its stream read as ${one.moduleCount} module(s), ${one.tS(0).length} of ${m.t_us.length} samples`);
+    t0Us.push(m.t_us[0]); // the file's time axis starts at its first sample
+    if (rec) rec.absorb(one);
+    else rec = one;
+  });
+  rec.completeSession();
+  const align = modules.map((_, k) => {
+    const [offsetS, driftPpm] = rec.alignment(k);
+    return { method: rec.alignmentMethod(k), offsetS, driftPpm };
+  });
+  console.log('\nper module (the app reading the three streams as one session, no beacons):');
+  for (const [k, a] of align.entries())
+    console.log(
+      `  ${modules[k].url}: set ${ppm[k]} ppm (${(ppm[k] - ppm[0]).toFixed(0)} against module 1), aligned by ${a.method}: offset ${(a.offsetS * 1000).toFixed(1)} ms, drift ${a.driftPpm.toFixed(1)} ppm`,
+    );
+  const unaligned = align.slice(1).filter((a) => a.method !== 'sync_events');
+  if (unaligned.length)
+    throw new Error(
+      `the taps aligned ${3 - 1 - unaligned.length} of the 2 other modules by start and end events (${align.map((a) => a.method).join(', ')})`,
+    );
+  const sessionMs = (k, tUs) => (align[k].offsetS + ((tUs - t0Us[k]) * 1e-6) / (1 + align[k].driftPpm * 1e-6)) * 1000;
+  // The taps' delivery difference at a host time: linear between the two bursts, as the
+  // start-and-end fit carries it.
+  const [b0, b1] = bursts;
+  const lateAt = (k, hostMs) => b0.lateMs[k] + ((b1.lateMs[k] - b0.lateMs[k]) * (hostMs - b0.atMs)) / (b1.atMs - b0.atMs);
+  const rows = spins.map((r) => {
+    const measured = modules.map((_, k) => sessionMs(k, r.onsetsUs[k]) - (r.sentMs + r.rttMs[k] / 2));
+    return {
+      atS: r.atS,
+      measured,
+      corrected: measured.map((x, k) => x + lateAt(k, r.sentMs)),
+      boundMs: Math.max(...r.rttMs) / 2 + Math.max(b0.largestRttMs, b1.largestRttMs) / 2,
+    };
+  });
+  console.log(`\n${'event at s'.padEnd(11)} ${'taps ms'.padStart(8)} ${'less taps delivery ms'.padStart(22)} ${'± ms'.padStart(6)}`);
+  for (const r of rows)
+    console.log(
+      `${r.atS.toFixed(0).padEnd(11)} ${spread(r.measured).toFixed(2).padStart(8)} ${spread(r.corrected).toFixed(2).padStart(22)} ${r.boundMs
+        .toFixed(2)
+        .padStart(6)}`,
+    );
+  const last = rows[rows.length - 1];
+  const largest = (key) => Math.max(...rows.map((r) => spread(r[key])));
+  console.log(
+    `\nresidual misalignment from taps alone (spread of the three modules; ± half the largest spin and tap round trips):` +
+      `\n  as measured: at the end ${spread(last.measured).toFixed(2)} ms (± ${last.boundMs.toFixed(2)}), largest ${largest('measured').toFixed(2)} ms` +
+      `\n  less the taps' measured delivery spread: at the end ${spread(last.corrected).toFixed(2)} ms, largest ${largest('corrected').toFixed(2)} ms`,
+  );
+  console.log(jointAngleLines(rows.map((r) => r.corrected)));
+}
+
 async function main() {
   const scale = option('--ppm-scale', 1);
   const minutes = option('--minutes', 30 / scale);
   const events = Math.round(option('--events', 6));
+  const taps = process.argv.includes('--taps');
   const ppm = BASE_PPM.map((p) => p * scale);
   if (Math.max(...ppm.map(Math.abs)) > 1000)
     throw new Error(`--ppm-scale ${scale}: sim_set_clock_ppm takes at most ±1000 ppm (scale ≤ 25)`);
   const sessionS = minutes * 60;
   if (sessionS < 60) throw new Error(`--minutes ${minutes}: at least 1 (a minute of beacons fits the drift)`);
+  if (taps && sessionS < 2 * 60 + 10)
+    throw new Error(`--taps --minutes ${minutes}: at least 2.2 (the end taps are looked for only past two minutes)`);
   const loadStart = loadavg();
   console.log(
     `bench:sync --qemu: three QEMU modules at ${ppm.join(', ')} ppm, ${minutes} min of session, ${events} spin events, ` +
-      `beacons 1 Hz (load ${loadStart.map((x) => x.toFixed(1)).join(' ')})`,
+      `${taps ? 'no beacons: taps at the start and the end' : 'beacons 1 Hz'} (load ${loadStart.map((x) => x.toFixed(1)).join(' ')})`,
   );
   const bridges = [];
-  const running = { on: true };
   try {
     for (let k = 0; k < 3; k++) bridges.push(await startFirmwareBridge({ boardId: k + 1 }));
     const urls = bridges.map((b) => b.url);
@@ -202,84 +452,7 @@ async function main() {
       if (!(await answer(m, `${0x09}/${m.session.lastSeq}`, ANSWER_TIMEOUT_MS))) throw new Error(`${m.url}: no DEVICE_INFO`);
       m.ws.send(m.session.command('start_stream'));
     }
-    const startMs = hostNowMs();
-    const beaconing = modules.map((m) => beaconLoop(m, running));
-    const results = [];
-    for (let e = 0; e < events; e++) {
-      const atS = events === 1 ? sessionS - 10 : 30 + ((sessionS - 40) * e) / (events - 1);
-      await sleep(Math.max(0, startMs + atS * 1000 - hostNowMs()));
-      let best;
-      for (let attempt = 0; attempt < ATTEMPTS; attempt++) {
-        const spin = await together(modules, SIM_OPCODE.setMotion, simMotionArgs('spinZ', SPIN_DPS));
-        await sleep(800);
-        await together(modules, SIM_OPCODE.setPose, simPoseArgs([1, 0, 0, 0]));
-        await sleep(700);
-        if (!best || Math.max(...spin.rttMs) < Math.max(...best.rttMs))
-          best = { ...spin, liveClocks: modules.map((m) => m.session.clock()) };
-        if (Math.max(...spin.rttMs) <= GOOD_RTT_MS) break;
-      }
-      if (!Number.isFinite(Math.max(...best.rttMs))) throw new Error(`event ${e + 1}: a module did not acknowledge the spin`);
-      // The device time of the send on each module's live clock, less 0.3 s: the search for the
-      // onset starts there, the 0.2 s before it still (an attempt before ended 0.7 s before).
-      best.onsetsUs = modules.map((m, k) => {
-        const [tRefS, hostRefMs, driftPpm] = best.liveClocks[k];
-        const sentTS = tRefS + (best.sentMs - 300 - hostRefMs) / 1000 / (1 - driftPpm * 1e-6);
-        return onsetUs(m, m.t0_us + sentTS * 1e6);
-      });
-      best.atS = (best.sentMs - startMs) / 1000;
-      results.push(best);
-      console.log(
-        `  event ${e + 1} at ${best.atS.toFixed(0)} s: ACK round trips ${fmt(best.rttMs, 1)} ms, live drifts ${fmt(
-          best.liveClocks.map((c) => c[2]),
-          1,
-        )} ppm`,
-      );
-    }
-    running.on = false;
-    await Promise.all(beaconing);
-    const finalClocks = modules.map((m) => m.session.clock());
-    // Misalignment of each module at each event: its onset on the fitted time base less the host
-    // time it happened at (sent + half the round trip), ms.
-    const misalign = (clocks, r) => modules.map((m, k) => hostMsOf(m, clocks[k], r.onsetsUs[k]) - (r.sentMs + r.rttMs[k] / 2));
-    const rows = results.map((r) => ({
-      atS: r.atS,
-      rawMs: spread(modules.map((m, k) => hostMsOf(m, finalClocks[k], r.onsetsUs[k]) - r.sentMs)),
-      finalMs: misalign(finalClocks, r),
-      liveMs: misalign(r.liveClocks, r),
-      boundMs: Math.max(...r.rttMs) / 2,
-    }));
-    console.log('\nper module (fitted over the whole session):');
-    modules.forEach((m, k) => {
-      const [, , driftPpm, beacons] = finalClocks[k];
-      const bootMs = hostMsOf(m, finalClocks[k], 0) - startMs;
-      console.log(
-        `  ${m.url}: set ${ppm[k]} ppm, fitted drift ${driftPpm.toFixed(1)} ppm, offset ${bootMs.toFixed(1)} ms (its t_us 0 on the host's time base, from the session's start), ${beacons} beacons`,
-      );
-    });
-    console.log(
-      `\n${'event at s'.padEnd(11)} ${'onsets ms'.padStart(10)} ${'fit ms'.padStart(8)} ${'live ms'.padStart(8)} ${'± ms'.padStart(6)}`,
-    );
-    for (const r of rows)
-      console.log(
-        `${r.atS.toFixed(0).padEnd(11)} ${r.rawMs.toFixed(2).padStart(10)} ${spread(r.finalMs).toFixed(2).padStart(8)} ${spread(r.liveMs)
-          .toFixed(2)
-          .padStart(8)} ${r.boundMs.toFixed(2).padStart(6)}`,
-      );
-    const last = rows[rows.length - 1];
-    const largest = (key) => Math.max(...rows.map((r) => spread(r[key])));
-    console.log(
-      `\nresidual misalignment from beacons (spread of the three modules; ± half the largest ACK round trip):` +
-        `\n  fitted over the session: at the end ${spread(last.finalMs).toFixed(2)} ms (± ${last.boundMs.toFixed(2)}), largest ${largest('finalMs').toFixed(2)} ms` +
-        `\n  live (the fit as the live view had it): at the end ${spread(last.liveMs).toFixed(2)} ms, largest ${largest('liveMs').toFixed(2)} ms` +
-        `\n  (onsets unfitted for the delivery delay: largest spread ${Math.max(...rows.map((r) => r.rawMs)).toFixed(2)} ms)`,
-    );
-    // Joint angles: module 1, 2, 3 = proximal, middle, distal segment (−, 0, + ppm), each late by
-    // its misalignment against the middle one.
-    const shifts = rows.map((r) => r.finalMs.map((x) => x - r.finalMs[1]).join(',')).join(';');
-    const angles = runTool('clock_sync', ['--shifts-ms', shifts], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'inherit'] });
-    console.log(
-      `joint-angle error from these misalignments (simulated arm and leg, RMS over the session):\n  ${angles.trim().split('\n').join('\n  ')}`,
-    );
+    await (taps ? runTaps : runBeacons)(modules, { sessionS, events, ppm });
     console.log(
       `load at the end: ${loadavg()
         .map((x) => x.toFixed(1))
@@ -287,7 +460,6 @@ async function main() {
     );
     for (const m of modules) m.ws.close();
   } finally {
-    running.on = false;
     for (const b of bridges) await b.close();
   }
 }
