@@ -1,4 +1,4 @@
-// `npm run bench:sync -- --qemu [--minutes M] [--ppm-scale K] [--events N]`: the time sync on three
+// `npm run bench:sync -- --qemu [--taps] [--minutes M] [--ppm-scale K] [--events N]`: the time sync on three
 // real QEMU firmware modules whose time bases run −40, 0 and +40 ppm (× K; `sim_set_clock_ppm`),
 // streaming for M minutes (30 / K by default) while this script sends each a time beacon a second
 // as the app does and fits each module's clock with the app's own code (the live worker's
