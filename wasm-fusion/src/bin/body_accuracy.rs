@@ -12,6 +12,8 @@
 
 use wasm_fusion::body::gait_events::Segment;
 use wasm_fusion::body::segment_chain::{Limb, Side};
+use wasm_fusion::body::limb_heading::LimbHeadingSettings;
+use wasm_fusion::testkit::distal_joint_breakdown::distal_joint_breakdown;
 use wasm_fusion::testkit::gait_accuracy::{gait_accuracy, median_abs};
 use wasm_fusion::testkit::limb_accuracy::{constrained_limb_accuracy, limb_accuracy, AlignmentOptions, FlexionWindows};
 use wasm_fusion::testkit::limb_simulation::{simulate_limb, LimbSimSettings};
@@ -160,6 +162,10 @@ fn main() {
         );
         return;
     }
+    if args.first().map(String::as_str) == Some("--indoor-ankle") {
+        ankle_breakdown_table();
+        return;
+    }
     if args.first().map(String::as_str) == Some("--indoor") {
         indoor_table();
         return;
@@ -168,6 +174,50 @@ fn main() {
     gait_table(Segment::Shank);
     limb_table();
     indoor_table();
+}
+
+/// The `--seed-base N` of the indoor tables (700 by default).
+fn seed_base() -> u64 {
+    let rest: Vec<String> = std::env::args().skip(2).collect();
+    rest.iter()
+        .position(|a| a == "--seed-base")
+        .map(|i| rest.get(i + 1).and_then(|v| v.parse::<u64>().ok()).expect("--seed-base needs a number"))
+        .unwrap_or(700)
+}
+
+/// `--indoor-ankle [--seed-base N]`: the lower-limb sessions of the indoor table, the ankle's
+/// error taken apart by source (`testkit::distal_joint_breakdown`).
+fn ankle_breakdown_table() {
+    let seed_base = seed_base();
+    println!("## The ankle's error by source (indoor sessions of `--indoor`, seeds {seed_base}–{})\n", seed_base + 3);
+    println!("Angles: dorsiflexion, inversion, rotation, RMS °. Stages: the true sensor orientations through the true mountings (soft tissue alone); through the mountings found (+ alignment); the estimated orientations with the true relative heading (+ fusion tilt); as analysed (full). Heading: the foot module's heading against the shank's, error RMS ° (whole, first / last minute). Axes: ° from the truth (flexion axis in the shank; foot frame's z; 2-DoF second axis). Slopes: the rotation error on the true dorsiflexion, inversion, rotation.\n");
+    println!("| side | rate Hz | fusion | model | soft tissue | + alignment | + fusion tilt | full | full mean | heading RMS (first / last) | axes | rotation-error slopes |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let f3 = |v: [f64; 3]| v.map(|x| format!("{x:.2}")).join(" ");
+    for (k, side, rate) in [(0, Side::Right, 100.0), (2, Side::Left, 50.0)] {
+        let s = LimbSimSettings::indoor_session(Limb::Lower, side, rate, seed_base + k);
+        for (label, filter) in [("9D, turning field", "robust"), ("6D", "robust_imu")] {
+            match distal_joint_breakdown(&s, filter, LimbHeadingSettings::default()) {
+                Ok(b) => println!(
+                    "| {side:?} | {rate} | {label} | {} | {} | {} | {} | {} | {} | {:.2} ({:.2} / {:.2}) | {:.1} {:.1} {} | {} |",
+                    b.model,
+                    f3(b.soft_tissue_rms_deg),
+                    f3(b.alignment_rms_deg),
+                    f3(b.heading_ideal_rms_deg),
+                    f3(b.full_rms_deg),
+                    f3(b.full_mean_deg),
+                    b.heading_rms_deg,
+                    b.heading_first_minute_rms_deg,
+                    b.heading_last_minute_rms_deg,
+                    b.flexion_axis_error_deg,
+                    b.distal_z_error_deg,
+                    b.second_axis_error_deg.map_or("–".into(), |e| format!("{e:.1}")),
+                    f3(b.rotation_error_slopes)
+                ),
+                Err(e) => println!("| {side:?} | {rate} | {label} | error: {e} | | | | | | | | |"),
+            }
+        }
+    }
 }
 
 /// 10-minute indoor sessions (`LimbSimSettings::indoor_session`): the hinge constraints with
@@ -183,11 +233,7 @@ fn indoor_table() {
     // `--indoor [lower|upper] [--seed-base N]`: one limb only; another set of seeds (700 by
     // default) to check that the figures do not hang on the seeds.
     let rest: Vec<String> = std::env::args().skip(2).collect();
-    let seed_base = rest
-        .iter()
-        .position(|a| a == "--seed-base")
-        .map(|i| rest.get(i + 1).and_then(|v| v.parse::<u64>().ok()).expect("--seed-base needs a number"))
-        .unwrap_or(700);
+    let seed_base = seed_base();
     let only: Option<String> = rest.first().filter(|a| !a.starts_with("--")).cloned();
     println!("Seeds {seed_base}–{}.\n", seed_base + 3);
     println!("| limb | side | rate Hz | fusion | worst | 9 angles RMS ° (joint order, flexion first) | worst growth first→last minute ° | root heading | warnings |");

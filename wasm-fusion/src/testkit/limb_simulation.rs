@@ -159,6 +159,9 @@ pub struct SimulatedLimb {
     pub angles_deg: Vec<[f64; 9]>,
     /// The true sensor-to-segment mounting of each module: `v_sensor = mounting ⊗ v_segment`.
     pub segment_to_sensor: [Orientation; 3],
+    /// The true sensor-to-earth (ENU) orientation of each module per sample, soft tissue
+    /// included (what a perfect filter would give).
+    pub sensor_to_earth: [Vec<Orientation>; 3],
 }
 
 impl SimulatedLimb {
@@ -302,6 +305,7 @@ pub fn simulate_limb(s: &LimbSimSettings) -> SimulatedLimb {
         modules: Default::default(),
         angles_deg: Vec::with_capacity(n),
         segment_to_sensor,
+        sensor_to_earth: Default::default(),
     };
     let h = 1e-3; // s, step of the numerical derivatives (the trajectories are smooth)
     for i in 0..n {
@@ -312,6 +316,7 @@ pub fn simulate_limb(s: &LimbSimSettings) -> SimulatedLimb {
             let (q_minus, p_minus) = pose(t - h, k);
             let (q, p) = pose(t, k);
             let (q_plus, p_plus) = pose(t + h, k);
+            out.sensor_to_earth[k].push(q);
             let gyr = (q_minus.inverse() * q_plus).scaled_axis() / (2.0 * h);
             let acc_earth = (p_plus - 2.0 * p + p_minus) / (h * h) + Vector3::z() * STANDARD_GRAVITY_M_S2;
             let acc = q.inverse() * acc_earth;

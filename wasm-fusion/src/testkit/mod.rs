@@ -10,6 +10,7 @@
 //!   [`gait_accuracy`]: the comparison of found and true events;
 //! * [`limb_simulation`]: synthetic three-module limbs with known joint angles;
 //!   [`limb_accuracy`]: simulate, fuse, align and compare the angles;
+//!   [`distal_joint_breakdown`]: the ankle's (wrist's) error taken apart by source;
 //! * [`broad_metric`]: the BROAD benchmark's orientation error (RMSE of total, heading and
 //!   inclination error);
 //! * [`broad_reference`]: VQF's figures per BROAD trial, the kind of motion of a trial, the two
@@ -26,6 +27,7 @@
 pub mod accelerometer_simulation;
 pub mod broad_metric;
 pub mod broad_reference;
+pub mod distal_joint_breakdown;
 pub mod gait_accuracy;
 pub mod gyroscope_simulation;
 pub mod limb_accuracy;

@@ -1,0 +1,203 @@
+//! Where the distal joint's (ankle's, wrist's) angle error comes from, on a simulated session
+//! (test support for `npm run bench:body -- --indoor-ankle`): the constrained limb's error
+//! taken apart by swapping estimated parts for the simulator's truth one at a time.
+//!
+//! * **soft tissue alone**: the true sensor orientations through the true mountings (the
+//!   modules move on the skin: no method that trusts its module does better);
+//! * **+ alignment**: the true sensor orientations through the mountings the analysis found
+//!   (its axes, the reference pose);
+//! * **+ fusion tilt**: the estimated orientations with the relative heading of the two modules
+//!   set to the truth (only the heading correction of the constraint taken out);
+//! * **full**: as analysed.
+//!
+//! Besides: the relative heading error itself (RMS, first and last minute), the axes' angles
+//! from the true ones, the joint model in force, and how the rotation error follows the true
+//! angles (regression slopes: −1 on the true rotation means the rotation is flattened).
+
+use nalgebra::Vector3;
+
+use super::limb_accuracy::{fused_limb, FusedLimb};
+use super::limb_simulation::{simulate_limb, LimbSimSettings, SimulatedLimb};
+use crate::body::hinge_heading::wrap_pi;
+use crate::body::joint_angles::limb_angles_deg;
+use crate::body::limb_heading::{ConstrainedLimb, LimbHeadingSettings, ModuleInput};
+use crate::body::sensor_alignment::SegmentAlignment;
+use crate::orientation::Orientation;
+
+/// The distal joint's error, taken apart.
+#[derive(Clone, Debug)]
+pub struct DistalJointBreakdown {
+    /// "2-DoF" or "hinge".
+    pub model: &'static str,
+    /// RMS error of the joint's three angles (flexion, 2nd, 3rd), degrees, per stage.
+    pub soft_tissue_rms_deg: [f64; 3],
+    pub alignment_rms_deg: [f64; 3],
+    pub heading_ideal_rms_deg: [f64; 3],
+    pub full_rms_deg: [f64; 3],
+    /// Mean (signed) error of the three angles, full analysis, degrees.
+    pub full_mean_deg: [f64; 3],
+    /// The relative heading of the distal module against the proximal one, error against the
+    /// truth from the reference pose on: RMS over the movement, first and last minute, degrees.
+    pub heading_rms_deg: f64,
+    pub heading_first_minute_rms_deg: f64,
+    pub heading_last_minute_rms_deg: f64,
+    /// Angle of the flexion axis (proximal sensor frame) from the proximal segment's z, and of
+    /// the distal segment frame's z (its flexion axis) from the true one, degrees (sign free).
+    pub flexion_axis_error_deg: f64,
+    pub distal_z_error_deg: f64,
+    /// 2-DoF: angle of the second axis from the distal segment's x (the floating axis at zero
+    /// rotation), degrees.
+    pub second_axis_error_deg: Option<f64>,
+    /// Slopes of the full rotation (3rd angle) error on the true flexion, 2nd and 3rd angle.
+    pub rotation_error_slopes: [f64; 3],
+}
+
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+}
+
+fn heading_of(q: &Orientation) -> f64 {
+    let v = q * Vector3::x();
+    v.y.atan2(v.x)
+}
+
+fn yaw(a: f64) -> Orientation {
+    Orientation::from_axis_angle(&Vector3::z_axis(), a)
+}
+
+fn axis_angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    (a.normalize().dot(&b.normalize())).abs().clamp(0.0, 1.0).acos().to_degrees()
+}
+
+/// Slope of `y` on `x` (least squares, both centred).
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len().max(1) as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    if sxx > 0.0 {
+        sxy / sxx
+    } else {
+        0.0
+    }
+}
+
+/// Simulate `settings`, fuse with `filter`, analyse with `heading` and take the distal joint's
+/// error apart.
+pub fn distal_joint_breakdown(
+    settings: &LimbSimSettings,
+    filter: &str,
+    heading: LimbHeadingSettings,
+) -> Result<DistalJointBreakdown, String> {
+    let sim = simulate_limb(settings);
+    let fused = fused_limb(&sim, filter)?;
+    let limb = analyse(&sim, settings, &fused, heading)?;
+    Ok(breakdown(&sim, settings, &fused, &limb))
+}
+
+fn analyse(
+    sim: &SimulatedLimb,
+    settings: &LimbSimSettings,
+    fused: &FusedLimb,
+    heading: LimbHeadingSettings,
+) -> Result<ConstrainedLimb, String> {
+    let FusedLimb { tracks, gyr, mag_in_use } = fused;
+    let modules =
+        [0, 1, 2].map(|k| ModuleInput { orientation: &tracks[k], gyr_rad_s: &gyr[k], mag_in_use: &mag_in_use[k] });
+    let (r0, r1) = sim.protocol.reference_s;
+    ConstrainedLimb::analyse(sim.chain.clone(), settings.facing_rad, &sim.t_s, modules, (r0 + 1.0, r1 - 0.2), None, heading)
+}
+
+fn breakdown(
+    sim: &SimulatedLimb,
+    settings: &LimbSimSettings,
+    fused: &FusedLimb,
+    limb: &ConstrainedLimb,
+) -> DistalJointBreakdown {
+    let n = sim.t_s.len();
+    let (chain_limb, side) = (sim.chain.limb, sim.chain.side);
+    let session = &limb.session;
+    let body = session.body_to_earth;
+    let corrected = limb.corrected_tracks([&fused.tracks[0], &fused.tracks[1], &fused.tracks[2]]);
+    // Each corrected module's heading error against the truth; the reference pose's middle.
+    let (r0, r1) = sim.protocol.reference_s;
+    let ref_i = sim.t_s.partition_point(|&t| t < 0.5 * (r0 + 1.0 + r1 - 0.2));
+    let err = |k: usize, i: usize| heading_of(&(corrected[k][i] * sim.sensor_to_earth[k][i].inverse()));
+    let relative = |i: usize| wrap_pi(err(2, i) - err(1, i) - (err(2, ref_i) - err(1, ref_i)));
+    let true_alignment = [0, 1, 2].map(|k| SegmentAlignment {
+        segment_to_sensor: sim.segment_to_sensor[k],
+        earth_correction: Orientation::identity(),
+    });
+    let (m0, m1) = sim.protocol.movement_s;
+    let minute = 60f64.min(m1 - m0);
+    let mut sq = [[0.0; 3]; 4];
+    let mut mean = [0.0; 3];
+    let (mut heading, mut first, mut last) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut truth, mut rotation_error): ([Vec<f64>; 3], Vec<f64>) = (Default::default(), Vec::new());
+    let mut count = 0usize;
+    for i in 0..n {
+        let t = sim.t_s[i];
+        if t < m0 || t > m1 {
+            continue;
+        }
+        let truth_i = sim.angles_deg[i];
+        let true_q = [0, 1, 2].map(|k| sim.sensor_to_earth[k][i]);
+        // The true orientations in the analysis' frame at the reference pose.
+        let true_in_frame = [0, 1, 2].map(|k| yaw(err(k, ref_i)) * true_q[k]);
+        let h = relative(i);
+        let mut ideal = [corrected[0][i], corrected[1][i], corrected[2][i]];
+        ideal[2] = yaw(-h) * ideal[2];
+        let stages = [
+            limb_angles_deg(chain_limb, side, &[0, 1, 2].map(|k| true_alignment[k].segment_to_body(&body, &true_q[k]))),
+            limb_angles_deg(chain_limb, side, &session.segments(&true_in_frame)),
+            limb_angles_deg(chain_limb, side, &session.segments(&ideal)),
+            limb_angles_deg(chain_limb, side, &session.segments(&[corrected[0][i], corrected[1][i], corrected[2][i]])),
+        ];
+        for (s, angles) in stages.iter().enumerate() {
+            for j in 0..3 {
+                let d = wrap_pi((angles[6 + j] - truth_i[6 + j]).to_radians()).to_degrees();
+                sq[s][j] += d * d;
+                if s == 3 {
+                    mean[j] += d;
+                    if j == 2 {
+                        rotation_error.push(d);
+                    }
+                }
+            }
+        }
+        for j in 0..3 {
+            truth[j].push(truth_i[6 + j]);
+        }
+        let h_deg = h.to_degrees();
+        heading.push(h_deg);
+        if t < m0 + minute {
+            first.push(h_deg);
+        }
+        if t > m1 - minute {
+            last.push(h_deg);
+        }
+        count += 1;
+    }
+    let stage_rms = |s: usize| sq[s].map(|v| (v / count.max(1) as f64).sqrt());
+    let axes = limb.axes[2];
+    let true_shank_z = sim.segment_to_sensor[1] * Vector3::z();
+    let true_foot_z = sim.segment_to_sensor[2] * Vector3::z();
+    let true_foot_x = sim.segment_to_sensor[2] * Vector3::x();
+    let found_foot_z = session.alignments[2].segment_to_sensor * Vector3::z();
+    let _ = settings;
+    DistalJointBreakdown {
+        model: if axes.is_some_and(|a| a.two_dof.is_some()) { "2-DoF" } else { "hinge" },
+        soft_tissue_rms_deg: stage_rms(0),
+        alignment_rms_deg: stage_rms(1),
+        heading_ideal_rms_deg: stage_rms(2),
+        full_rms_deg: stage_rms(3),
+        full_mean_deg: mean.map(|m| m / count.max(1) as f64),
+        heading_rms_deg: rms(&heading),
+        heading_first_minute_rms_deg: rms(&first),
+        heading_last_minute_rms_deg: rms(&last),
+        flexion_axis_error_deg: axes.map_or(f64::NAN, |a| axis_angle_deg(&a.proximal, &true_shank_z)),
+        distal_z_error_deg: axis_angle_deg(&found_foot_z, &true_foot_z),
+        second_axis_error_deg: axes.and_then(|a| a.two_dof).map(|two| axis_angle_deg(&two.distal, &true_foot_x)),
+        rotation_error_slopes: [0, 1, 2].map(|j| slope(&truth[j], &rotation_error)),
+    }
+}
