@@ -11,8 +11,8 @@
 //! segments.
 
 use wasm_fusion::body::gait_events::Segment;
-use wasm_fusion::body::segment_chain::{Limb, Side};
 use wasm_fusion::body::limb_heading::LimbHeadingSettings;
+use wasm_fusion::body::segment_chain::{Limb, Side};
 use wasm_fusion::testkit::distal_joint_breakdown::distal_joint_breakdown;
 use wasm_fusion::testkit::gait_accuracy::{gait_accuracy, median_abs};
 use wasm_fusion::testkit::limb_accuracy::{constrained_limb_accuracy, limb_accuracy, AlignmentOptions, FlexionWindows};
@@ -185,21 +185,36 @@ fn seed_base() -> u64 {
         .unwrap_or(700)
 }
 
-/// `--indoor-ankle [--seed-base N]`: the lower-limb sessions of the indoor table, the ankle's
-/// error taken apart by source (`testkit::distal_joint_breakdown`).
+/// `--indoor-ankle [--seed-base N] [--soft-tissue DEG] [--hinge]`: the lower-limb sessions of
+/// the indoor table, the ankle's error taken apart by source (`testkit::distal_joint_breakdown`);
+/// with another soft-tissue amplitude (3° in the sessions) to see what it does; `--hinge`: the
+/// ankle kept a hinge (`two_dof_distal_below_hinge_share` 0), to compare the two models.
 fn ankle_breakdown_table() {
     let seed_base = seed_base();
+    let rest: Vec<String> = std::env::args().skip(2).collect();
+    let soft_tissue_deg = rest
+        .iter()
+        .position(|a| a == "--soft-tissue")
+        .map(|i| rest.get(i + 1).and_then(|v| v.parse::<f64>().ok()).expect("--soft-tissue needs degrees"));
     println!("## The ankle's error by source (indoor sessions of `--indoor`, seeds {seed_base}–{})\n", seed_base + 3);
     println!("Angles: dorsiflexion, inversion, rotation, RMS °. Stages: the true sensor orientations through the true mountings (soft tissue alone); through the mountings found (+ alignment); the estimated orientations with the true relative heading (+ fusion tilt); as analysed (full). Heading: the foot module's heading against the shank's, error RMS ° (whole, first / last minute). Axes: ° from the truth (flexion axis in the shank; foot frame's z; 2-DoF second axis). Slopes: the rotation error on the true dorsiflexion, inversion, rotation.\n");
-    println!("| side | rate Hz | fusion | model | soft tissue | + alignment | + fusion tilt | full | full mean | heading RMS (first / last) | axes | rotation-error slopes |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| side | rate Hz | fusion | model | soft tissue | + alignment | + fusion tilt | full | full mean | heading RMS (first / last) | axes | yaw of foot z, 2-DoF axis, hinge axis | foot mounting error x y z | rotation-error slopes |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let f3 = |v: [f64; 3]| v.map(|x| format!("{x:.2}")).join(" ");
     for (k, side, rate) in [(0, Side::Right, 100.0), (2, Side::Left, 50.0)] {
-        let s = LimbSimSettings::indoor_session(Limb::Lower, side, rate, seed_base + k);
+        let mut s = LimbSimSettings::indoor_session(Limb::Lower, side, rate, seed_base + k);
+        if let Some(deg) = soft_tissue_deg {
+            s.soft_tissue_deg = deg;
+        }
         for (label, filter) in [("9D, turning field", "robust"), ("6D", "robust_imu")] {
-            match distal_joint_breakdown(&s, filter, LimbHeadingSettings::default()) {
+            let heading = if rest.iter().any(|a| a == "--hinge") {
+                LimbHeadingSettings { two_dof_distal_below_hinge_share: 0.0, ..LimbHeadingSettings::default() }
+            } else {
+                LimbHeadingSettings::default()
+            };
+            match distal_joint_breakdown(&s, filter, heading) {
                 Ok(b) => println!(
-                    "| {side:?} | {rate} | {label} | {} | {} | {} | {} | {} | {} | {:.2} ({:.2} / {:.2}) | {:.1} {:.1} {} | {} |",
+                    "| {side:?} | {rate} | {label} | {} | {} | {} | {} | {} | {} | {:.2} ({:.2} / {:.2}) | {:.1} {:.1} {} | {} | {} | {} |",
                     b.model,
                     f3(b.soft_tissue_rms_deg),
                     f3(b.alignment_rms_deg),
@@ -212,6 +227,8 @@ fn ankle_breakdown_table() {
                     b.flexion_axis_error_deg,
                     b.distal_z_error_deg,
                     b.second_axis_error_deg.map_or("–".into(), |e| format!("{e:.1}")),
+                    f3(b.yaw_errors_deg),
+                    f3(b.mounting_error_deg),
                     f3(b.rotation_error_slopes)
                 ),
                 Err(e) => println!("| {side:?} | {rate} | {label} | error: {e} | | | | | | | | |"),

@@ -42,6 +42,7 @@ use super::limb_session::LimbSession;
 use super::segment_chain::{Limb, SegmentChain};
 use super::sensor_alignment::{
     align_static, align_with_signed_axis, align_with_two_axes, body_to_earth, mean_orientation, relative_rate,
+    SegmentAlignment,
 };
 use super::two_dof_joint::{identify_two_dof_axes, two_dof_offsets, OnlineTwoDofHeading, TwoDofAxes};
 use crate::json::Json;
@@ -420,14 +421,18 @@ impl ConstrainedLimb {
             }
         }
         // Joint 2 as a 2-DoF joint where its fit holds: the heading from the 2-DoF constraints
-        // (unique: no flip by π is open). The segment frame stays the hinge's (its z the hinge
-        // fit's distal axis, signed along the proximal one in the reference pose; y the vertical
-        // of the reference pose, so the angles are 0 there): a frame built on the 2-DoF fit's
-        // second axis tilts with that axis' error (which absorbs the unmodelled axial
-        // rotation and soft tissue) and offsets the flexion by 2–4° (measured). The second
-        // axis is reported pointing anterior in the reference pose. The axis quality (the share
-        // of the relative rotation in the plane of the two axes) must reach `min_axis_share`,
-        // else the hinge stays.
+        // (unique: no flip by π is open). The distal segment's frame is the middle segment's
+        // carried over by the two modules' relative orientation in the reference pose (all
+        // angles are 0 there, so the two frames coincide), not built on a fitted axis: the
+        // axes come from the whole movement and, for a joint with a third rotation the model
+        // lacks, describe its mean posture there, not the reference pose's. The hinge fit's
+        // distal axis sat 5–7° about the foot's long axis from the foot's z on the simulated
+        // ankle (its mean rotation and inversion over the movement, −6° and −7°; soft tissue and
+        // gyroscope bias off as well), and a frame on it turned every flexion of a tilted shank
+        // partly into inversion (5–9° RMS with the true relative heading;
+        // `npm run bench:body -- --indoor-ankle`). The second axis is reported pointing
+        // anterior in the reference pose. The axis quality (the share of the relative rotation
+        // in the plane of the two axes) must reach `min_axis_share`, else the hinge stays.
         if let (Some(hinge), Some((two, (delta, rating)))) = (axes_in_force[2], two_dof_fit[2].take()) {
             let zp = two.proximal * if two.proximal.dot(&hinge.proximal) < 0.0 { -1.0 } else { 1.0 };
             let off: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d).collect();
@@ -438,10 +443,12 @@ impl ConstrainedLimb {
             let right = r2.inverse() * (ref1 * zp);
             let anterior = (r2.inverse() * Vector3::z()).cross(&right);
             let xd = two.distal * if two.distal.dot(&anterior) < 0.0 { -1.0 } else { 1.0 };
-            let hd = hinge.axes.distal
-                * if (r2 * hinge.axes.distal).dot(&(ref1 * hinge.proximal)) < 0.0 { -1.0 } else { 1.0 };
-            if let Some(a2) = align_with_signed_axis(&r2, &body, &hd) {
+            {
                 let a1 = session.alignments[1];
+                let a2 = SegmentAlignment {
+                    segment_to_sensor: r2.inverse() * a1.earth_correction.inverse() * body,
+                    earth_correction: a1.earth_correction,
+                };
                 let segs = |i: usize| [a1.segment_to_body(&body, &q1[i]), a2.segment_to_body(&body, &q[i])];
                 let candidate = JointAxes {
                     axes: hinge.axes,

@@ -48,6 +48,12 @@ pub struct DistalJointBreakdown {
     /// 2-DoF: angle of the second axis from the distal segment's x (the floating axis at zero
     /// rotation), degrees.
     pub second_axis_error_deg: Option<f64>,
+    /// Turn about the distal segment's long (vertical) axis y of: the distal frame's z as
+    /// found, the 2-DoF second axis (against x), the hinge fit's distal axis (against z),
+    /// degrees, signed; and the foot mounting's whole error as a rotation vector in the
+    /// segment frame (x, y, z), degrees.
+    pub yaw_errors_deg: [f64; 3],
+    pub mounting_error_deg: [f64; 3],
     /// Slopes of the full rotation (3rd angle) error on the true flexion, 2nd and 3rd angle.
     pub rotation_error_slopes: [f64; 3],
 }
@@ -105,7 +111,15 @@ fn analyse(
     let modules =
         [0, 1, 2].map(|k| ModuleInput { orientation: &tracks[k], gyr_rad_s: &gyr[k], mag_in_use: &mag_in_use[k] });
     let (r0, r1) = sim.protocol.reference_s;
-    ConstrainedLimb::analyse(sim.chain.clone(), settings.facing_rad, &sim.t_s, modules, (r0 + 1.0, r1 - 0.2), None, heading)
+    ConstrainedLimb::analyse(
+        sim.chain.clone(),
+        settings.facing_rad,
+        &sim.t_s,
+        modules,
+        (r0 + 1.0, r1 - 0.2),
+        None,
+        heading,
+    )
 }
 
 fn breakdown(
@@ -185,6 +199,21 @@ fn breakdown(
     let true_foot_x = sim.segment_to_sensor[2] * Vector3::x();
     let found_foot_z = session.alignments[2].segment_to_sensor * Vector3::z();
     let _ = settings;
+    // In the true foot segment frame; the turn about y from `target` to `v` (x-z plane).
+    let to_seg = |v: &Vector3<f64>| sim.segment_to_sensor[2].inverse() * v;
+    let turn_about_y = |v: Vector3<f64>, target: Vector3<f64>| {
+        let v = if v.dot(&target) < 0.0 { -v } else { v };
+        // atan2 of (target × v)·y over target·v in the x-z plane.
+        let (vx, vz, tx, tz) = (v.x, v.z, target.x, target.z);
+        (tz * vx - tx * vz).atan2(tx * vx + tz * vz).to_degrees()
+    };
+    let yaw_errors_deg = [
+        turn_about_y(to_seg(&found_foot_z), Vector3::z()),
+        axes.and_then(|a| a.two_dof).map_or(f64::NAN, |two| turn_about_y(to_seg(&two.distal), Vector3::x())),
+        axes.map_or(f64::NAN, |a| turn_about_y(to_seg(&a.axes.distal), Vector3::z())),
+    ];
+    let m_err = (sim.segment_to_sensor[2].inverse() * session.alignments[2].segment_to_sensor).scaled_axis();
+    let mounting_error_deg = [m_err.x.to_degrees(), m_err.y.to_degrees(), m_err.z.to_degrees()];
     DistalJointBreakdown {
         model: if axes.is_some_and(|a| a.two_dof.is_some()) { "2-DoF" } else { "hinge" },
         soft_tissue_rms_deg: stage_rms(0),
@@ -198,6 +227,8 @@ fn breakdown(
         flexion_axis_error_deg: axes.map_or(f64::NAN, |a| axis_angle_deg(&a.proximal, &true_shank_z)),
         distal_z_error_deg: axis_angle_deg(&found_foot_z, &true_foot_z),
         second_axis_error_deg: axes.and_then(|a| a.two_dof).map(|two| axis_angle_deg(&two.distal, &true_foot_x)),
+        yaw_errors_deg,
+        mounting_error_deg,
         rotation_error_slopes: [0, 1, 2].map(|j| slope(&truth[j], &rotation_error)),
     }
 }
