@@ -433,8 +433,21 @@ impl ConstrainedLimb {
         // `npm run bench:body -- --indoor-ankle`). The second axis is reported pointing
         // anterior in the reference pose. The axis quality (the share of the relative rotation
         // in the plane of the two axes) must reach `min_axis_share`, else the hinge stays.
-        if let (Some(hinge), Some((two, (delta, rating)))) = (axes_in_force[2], two_dof_fit[2].take()) {
+        if let (Some(hinge), Some((two, (mut delta, rating)))) = (axes_in_force[2], two_dof_fit[2].take()) {
             let zp = two.proximal * if two.proximal.dot(&hinge.proximal) < 0.0 { -1.0 } else { 1.0 };
+            // The relative heading before the movement (the reference pose, lone flexions)
+            // carried back from the first window wholly inside it by the two gyroscopes (see
+            // `movement_start`, `carry_back`).
+            let first_pass: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d).collect();
+            let tracks = [&q0[..], &q1[..], &corrected(2, &first_pass)[..]];
+            if let Some(start) = movement_start(t_s, tracks, &modules, reference.end) {
+                let held = t_s.partition_point(|&t| t < t_s[start] + 0.5 * settings.heading.window_s).min(n - 1);
+                let carried =
+                    carry_back(t_s, &q1, (&modules[1], &modules[2]), first_pass[held], held, reference.clone());
+                for (i, off) in carried.iter().enumerate() {
+                    delta[i] = wrap_pi(off - base2[i]);
+                }
+            }
             let off: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d).collect();
             let q = corrected(2, &off);
             let r2 = mean_at_reference(&q);
@@ -760,6 +773,89 @@ impl OnlineLimbHeading {
         }
         [raw[0], yaw(own[1]) * raw[1], yaw(own[1] + own[2]) * raw[2]]
     }
+}
+
+/// Least RMS relative rate of a joint over [`MOVING_WINDOW_S`] for it to count as moving, rad/s
+/// (what the axis fits need).
+const MOVING_RATE_RAD_S: f64 = 0.3;
+const MOVING_WINDOW_S: f64 = 1.0;
+
+/// The first sample from `from` on where both joints of the limb move (each one's relative
+/// angular rate, RMS over a centred second, at least [`MOVING_RATE_RAD_S`]): the movement the
+/// 2-DoF axes describe. Before it the limb stands (the reference pose) or one joint flexes
+/// alone: there the distal joint's offset rests on the orientation constraint with those axes,
+/// and where the joint's posture differs from the movement's mean by a rotation the model lacks
+/// (the simulated ankle: its mean rotation of −6°), that root is off by as much: the joint's
+/// rotation then read a constant 5–6° off all session (`npm run bench:body -- --indoor-ankle`).
+/// `tracks`: the three modules' orientations in one earth frame.
+fn movement_start(t_s: &[f64], tracks: [&[Orientation]; 3], modules: &[ModuleInput; 3], from: usize) -> Option<usize> {
+    let n = t_s.len();
+    let rate_sq = |k: usize| -> Vec<f64> {
+        let mut cum = vec![0.0; n + 1];
+        for i in 0..n {
+            let w = relative_rate(
+                &(tracks[k - 1][i], modules[k - 1].gyr_rad_s[i]),
+                &(tracks[k][i], modules[k].gyr_rad_s[i]),
+            );
+            cum[i + 1] = cum[i] + w.norm_squared();
+        }
+        cum
+    };
+    let (c1, c2) = (rate_sq(1), rate_sq(2));
+    let half = 0.5 * MOVING_WINDOW_S;
+    let (mut lo, mut hi) = (0, 0);
+    for i in 0..n {
+        while t_s[lo] < t_s[i] - half {
+            lo += 1;
+        }
+        while hi < n && t_s[hi] <= t_s[i] + half {
+            hi += 1;
+        }
+        let m = (hi - lo).max(1) as f64;
+        let moving = |c: &[f64]| ((c[hi] - c[lo]) / m).sqrt() >= MOVING_RATE_RAD_S;
+        if i >= from && moving(&c1) && moving(&c2) {
+            return Some(i);
+        }
+    }
+    None
+}
+
+/// The distal module's offset (turn about the vertical onto the proximal module's corrected
+/// frame, rad) for the samples before `held`, carried back from its offset there
+/// (`offset_at_held`) by strapdown integration of the two gyroscopes, their biases the means of
+/// the reference pose (a still pose): the relative orientation `Q = q_pᵀ q_d` changes only by
+/// the two rates, `Q(t) = exp(ω_p dt) Q(t + dt) exp(ω_d dt)⁻¹`. Over the ≈ 10 s of a protocol the
+/// integration errs by a fraction of a degree; the raw headings of 6D modules, or of 9D ones in
+/// a turning field, may move by more, which is why the raw tracks are not simply held. Before the
+/// reference pose the offset is its first value.
+fn carry_back(
+    t_s: &[f64],
+    proximal_corrected: &[Orientation],
+    (proximal, distal): (&ModuleInput, &ModuleInput),
+    offset_at_held: f64,
+    held: usize,
+    reference: std::ops::Range<usize>,
+) -> Vec<f64> {
+    let bias = |m: &ModuleInput| {
+        let sum = m.gyr_rad_s[reference.clone()].iter().fold(Vector3::zeros(), |s, g| s + Vector3::from(*g));
+        sum / reference.len().max(1) as f64
+    };
+    let (b_p, b_d) = (bias(proximal), bias(distal));
+    let start = reference.start.min(held);
+    let mut out = vec![offset_at_held; held];
+    let mut q = proximal_corrected[held].inverse() * (yaw(offset_at_held) * distal.orientation[held]);
+    for i in (start..held).rev() {
+        let dt = t_s[i + 1] - t_s[i];
+        let (w_p, w_d) = (Vector3::from(proximal.gyr_rad_s[i]) - b_p, Vector3::from(distal.gyr_rad_s[i]) - b_d);
+        q = Orientation::from_scaled_axis(w_p * dt) * q * Orientation::from_scaled_axis(w_d * dt).inverse();
+        // The turn about the vertical taking the raw distal orientation onto the carried one.
+        let r = proximal_corrected[i] * q * distal.orientation[i].inverse();
+        let x = r * Vector3::x();
+        out[i] = x.y.atan2(x.x);
+    }
+    let first = out.get(start).copied().unwrap_or(offset_at_held);
+    out[..start].iter_mut().for_each(|o| *o = first);
+    out
 }
 
 /// Share of samples whose joint `k` angles (from the two segments' orientations) lie inside
