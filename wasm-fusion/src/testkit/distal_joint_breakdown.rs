@@ -232,3 +232,32 @@ fn breakdown(
         rotation_error_slopes: [0, 1, 2].map(|j| slope(&truth[j], &rotation_error)),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::segment_chain::{Limb, Side};
+
+    /// A two-minute indoor session of a 6-axis leg (not one of the benchmark's seeds): the
+    /// ankle as a 2-DoF joint reads its rotation without the constant offset of its mean posture
+    /// (main before the carried-back heading: a 5–6° mean error), and its inversion no worse than
+    /// the hinge path's (before the carried-over segment frame: worse in 6 of 8 sessions).
+    #[test]
+    fn body_two_dof_ankle_rotation_unbiased_and_inversion_no_worse_than_the_hinge() {
+        let mut s = LimbSimSettings::indoor_session(Limb::Lower, Side::Right, 100.0, 911);
+        s.movement_s = 120.0;
+        let two = distal_joint_breakdown(&s, "robust_imu", LimbHeadingSettings::default()).unwrap();
+        let hinge_settings = LimbHeadingSettings { two_dof_distal_below_hinge_share: 0.0, ..Default::default() };
+        let hinge = distal_joint_breakdown(&s, "robust_imu", hinge_settings).unwrap();
+        println!("2-DoF {two:?}\nhinge {hinge:?}");
+        assert_eq!((two.model, hinge.model), ("2-DoF", "hinge"));
+        assert!(two.full_rms_deg[2] < 5.0, "rotation {:.2}° RMS", two.full_rms_deg[2]);
+        assert!(two.full_mean_deg[2].abs() < 4.0, "rotation's mean error {:.2}°", two.full_mean_deg[2]);
+        assert!(
+            two.full_rms_deg[1] <= hinge.full_rms_deg[1] + 0.2,
+            "inversion {:.2}° RMS, hinge {:.2}°",
+            two.full_rms_deg[1],
+            hinge.full_rms_deg[1]
+        );
+    }
+}
