@@ -51,8 +51,9 @@ impl Default for DisplacementStepSettings {
     }
 }
 
-/// Runs of at least `min_len` samples where `rate` is under `level`, as index ranges.
-fn still_runs(rate: &[f64], level: f64, min_len: usize) -> Vec<std::ops::Range<usize>> {
+/// Runs of at least `min_len` samples where `rate` is under `level`, as index ranges (also the
+/// shank's standing phases in [`super::gait_analysis`]).
+pub fn still_runs(rate: &[f64], level: f64, min_len: usize) -> Vec<std::ops::Range<usize>> {
     let mut out = Vec::new();
     let mut start = None;
     for (i, &r) in rate.iter().chain(std::iter::once(&f64::INFINITY)).enumerate() {

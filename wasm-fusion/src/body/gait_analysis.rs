@@ -6,7 +6,7 @@
 
 use nalgebra::Vector3;
 
-use super::displacement_steps::{displacement_steps, DisplacementStepSettings};
+use super::displacement_steps::{displacement_steps, still_runs, DisplacementStepSettings};
 use super::foot_pitch::{foot_pitch_deg, module_orientations, value_at};
 use super::foot_placement::{placement_on_foot, segment_from_stance_rate, stance_least_rate_rad_s, Placement};
 use super::foot_trajectory::{stride_trajectory, zero_velocity_index, StrideTrajectory};
@@ -124,23 +124,8 @@ const STILL_RATE_RAD_S: f64 = 0.3;
 
 /// Runs of at least `MIN_STANDING_S` where the module turned slower than `STILL_RATE_RAD_S`.
 fn standing_ranges(gyr_rad_s: &[[f64; 3]], dt_s: f64) -> Vec<std::ops::Range<usize>> {
-    let min_len = (MIN_STANDING_S / dt_s).ceil() as usize;
-    let mut out = Vec::new();
-    let mut start = None;
-    for (i, w) in gyr_rad_s.iter().chain(std::iter::once(&[f64::INFINITY; 3])).enumerate() {
-        let still = Vector3::from(*w).norm() < STILL_RATE_RAD_S;
-        match (still, start) {
-            (true, None) => start = Some(i),
-            (false, Some(a)) => {
-                if i - a >= min_len {
-                    out.push(a..i);
-                }
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    out
+    let rate: Vec<f64> = gyr_rad_s.iter().map(|w| Vector3::from(*w).norm()).collect();
+    still_runs(&rate, STILL_RATE_RAD_S, (MIN_STANDING_S / dt_s).ceil() as usize)
 }
 
 /// A stride candidate before the heel-first rule: (swing index, stance %, pitch at heel strike,
