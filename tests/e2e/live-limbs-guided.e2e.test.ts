@@ -103,8 +103,20 @@ describe('guided live limb from three QEMU modules', () => {
     const rateDps = 60;
     const beyond = [[0, 1, 2], [1, 2], [2]];
     for (const [k, joint] of ['shoulder', 'elbow', 'wrist'].entries()) {
-      await rockTogether(bridges, beyond[k], rateDps, 3);
-      if (k < 2) await expect.poll(step, { timeout: 15_000 }).toMatch(new RegExp(`done: .*${joint}.*\\(${k + 1} of 3\\)`));
+      // As a user would: flexed again when the step did not take it (on CI's load a burst of
+      // late samples once cut the elbow's rocking so that no lone flexion was found in it).
+      const done = new RegExp(`done: .*${joint}.*\\(${k + 1} of 3\\)`);
+      for (let attempt = 1; ; attempt++) {
+        await rockTogether(bridges, beyond[k], rateDps, 3);
+        if (k === 2) break;
+        try {
+          await expect.poll(step, { timeout: 15_000 }).toMatch(done);
+          break;
+        } catch (e) {
+          if (attempt === 2) throw e;
+          console.log(`${joint}: not found after the first rocking (${await step()}); rocked again`);
+        }
+      }
       await shot(`${5 + k}-${joint}-flexed`);
     }
     await expect.poll(() => page.textContent('#limb-status'), { timeout: 15_000 }).toContain('one flexion per joint (found by themselves)');

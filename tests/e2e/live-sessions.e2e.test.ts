@@ -160,18 +160,22 @@ describe('sessions on three QEMU modules', () => {
     const leastLagMs: number[] = [];
     for (const b of bridges) {
       const key = keyOf(b);
-      // After the drift is fitted (60 s of beacons), the last 30 s in three blocks of 10 s: the
-      // least lag of each (a loaded machine delays every sample of some seconds; not of 10 s).
+      // After the drift is fitted (60 s of beacons), the last 30 s in two blocks of 15 s: the
+      // median of each block's per-second least lags (a loaded machine delays every sample of
+      // some seconds, and on CI's load one block's least lag was seen 15 ms above the others';
+      // a median of 15 seconds stands such seconds). Unfitted, the fast module's medians would
+      // be 15 ms apart.
       const perSecond = Object.entries(lags[key])
         .sort((x, y) => Number(x[0]) - Number(y[0]))
         .map(([, v]) => v)
         .slice(-30);
-      const blocks = [0, 10, 20].map((k) => Math.min(...perSecond.slice(k, k + 10)));
+      const median = (v: number[]) => [...v].sort((x, y) => x - y)[Math.floor(v.length / 2)];
+      const blocks = [0, 15].map((k) => median(perSecond.slice(k, k + 15)));
       spreadMs.push(Math.max(...blocks) - Math.min(...blocks));
       leastLagMs.push(...blocks);
       driftPpm.push(drifts[key][0]);
       report.push(
-        `${b.url}: drift ${drifts[key][0].toFixed(1)} ppm (${drifts[key][1]} beacons), least lag per 10 s ${blocks.map((v) => v.toFixed(1)).join(', ')} ms`,
+        `${b.url}: drift ${drifts[key][0].toFixed(1)} ppm (${drifts[key][1]} beacons), median least lag per 15 s ${blocks.map((v) => v.toFixed(1)).join(', ')} ms`,
       );
     }
     console.log(`live clock over ${RUN_S} s, module 2 at +${FAST_PPM} ppm:\n  ${report.join('\n  ')}`);
@@ -183,8 +187,8 @@ describe('sessions on three QEMU modules', () => {
     expect(Math.abs(driftPpm[2] - driftPpm[0])).toBeLessThan(0.25 * FAST_PPM);
     // Lag: the mapped time is the page's less the beacons' least latency, so a sample's least lag
     // is that latency and its own, a few ms on a local socket (up to 52 ms seen at load 10), and
-    // it does not grow: unfitted, the fast module's would grow by 1 ms a second, 20 ms over the
-    // three blocks.
+    // it does not grow: unfitted, the fast module's would grow by 1 ms a second, 15 ms between
+    // the two blocks' medians.
     for (const s of spreadMs) expect(s).toBeLessThan(10);
     for (const lag of leastLagMs) expect(Math.abs(lag)).toBeLessThan(60);
     expect(app.consoleErrors).toEqual([]);
