@@ -118,16 +118,23 @@ impl SensorModels {
 
     /// Convert one module's samples.
     pub fn apply(&self, node: &NodeSamples) -> PhysicalSamples {
-        let n = node.len();
         let mut out = PhysicalSamples { mag_unit: Some(self.mag_unit), ..Default::default() };
-        out.t_s.reserve(n);
-        out.acc_m_s2.reserve(3 * n);
-        out.gyr_rad_s.reserve(3 * n);
-        out.mag.reserve(3 * n);
-        out.onboard_enu_wxyz.reserve(4 * n);
+        self.apply_from(node, &mut out);
+        out
+    }
+
+    /// Convert the samples of `node` that `out` does not hold yet (a log read in chunks converts
+    /// each chunk's samples as they come; the result is `apply`'s, whatever the chunks).
+    pub fn apply_from(&self, node: &NodeSamples, out: &mut PhysicalSamples) {
+        let (from, n) = (out.t_s.len(), node.len());
+        out.t_s.reserve(n - from);
+        out.acc_m_s2.reserve(3 * (n - from));
+        out.gyr_rad_s.reserve(3 * (n - from));
+        out.mag.reserve(3 * (n - from));
+        out.onboard_enu_wxyz.reserve(4 * (n - from));
         let t0 = node.t_us.first().copied().unwrap_or(0);
         let v = |a: &[i16], i: usize| [f64::from(a[3 * i]), f64::from(a[3 * i + 1]), f64::from(a[3 * i + 2])];
-        for i in 0..n {
+        for i in from..n {
             // Device time is monotonic µs; an f64 second count keeps µs resolution for decades.
             out.t_s.push(node.t_us[i].wrapping_sub(t0) as f64 * 1e-6);
             let acc_g = self.acc.apply(v(&node.acc_counts, i));
@@ -137,7 +144,6 @@ impl SensorModels {
             let q = &node.onboard_wxyz[4 * i..4 * i + 4];
             out.onboard_enu_wxyz.extend(onboard_nwu_to_enu([q[0], q[1], q[2], q[3]]));
         }
-        out
     }
 }
 

@@ -27,6 +27,11 @@ pub struct ModuleRecording {
     pub node_id: Option<u8>,
     /// Time (since the first sample of the file), sensors, and the on-board orientation.
     pub samples: PhysicalSamples,
+    /// The module's own clock, s since its first sample, where `samples.t_s` was moved off it (the
+    /// file's earliest sample of another module, the session's time base); empty: `samples.t_s`.
+    /// The filters run on it, so a track fused while the file is read (before the session's
+    /// time base is known) is the track of the whole file.
+    pub clock_t_s: Vec<f64>,
     /// Reference orientation (e.g. optical, sensor-to-ENU), 4 per sample, or empty.
     pub truth_enu_wxyz: Vec<f32>,
     /// Samples missing according to the device's frame counter.
@@ -53,9 +58,18 @@ impl ModuleRecording {
         self.samples.t_s.is_empty()
     }
 
+    /// The samples for a filter, on the module's own clock (`clock_t_s`).
     pub fn series(&self) -> crate::filters::SampleSeries<'_> {
         let s = &self.samples;
-        crate::filters::SampleSeries { t_s: &s.t_s, acc_m_s2: &s.acc_m_s2, gyr_rad_s: &s.gyr_rad_s, mag_ut: &s.mag }
+        let t_s = if self.clock_t_s.is_empty() { &s.t_s } else { &self.clock_t_s };
+        crate::filters::SampleSeries { t_s, acc_m_s2: &s.acc_m_s2, gyr_rad_s: &s.gyr_rad_s, mag_ut: &s.mag }
+    }
+
+    /// Keep the module's own clock before `samples.t_s` is moved off it.
+    fn keep_clock(&mut self) {
+        if self.clock_t_s.is_empty() {
+            self.clock_t_s = self.samples.t_s.clone();
+        }
     }
 
     /// Mean sampling rate, Hz.
@@ -184,6 +198,9 @@ impl Recording {
             .collect();
         let alignments = align_session(&clocks);
         for (m, a) in self.modules.iter_mut().zip(alignments) {
+            if a.offset_s != 0.0 || a.scale != 1.0 {
+                m.keep_clock();
+            }
             m.samples.t_s.iter_mut().for_each(|t| *t = a.session_t_s(*t));
             m.alignment = Some(a);
         }
@@ -232,7 +249,7 @@ const SNIFF_LEN: usize = 512;
 #[derive(Debug)]
 pub enum RecordingReader {
     Sniffing(Vec<u8>),
-    Log(Box<LogReader>),
+    Log(Box<StreamedLog>),
     Text(Vec<u8>),
     /// Not a file the app can open (binary but not a log, or CSV text too large): the reason.
     /// Further bytes are ignored, so the caller can stop reading.
@@ -281,7 +298,7 @@ impl RecordingReader {
     pub fn is_done(&self) -> bool {
         match self {
             Self::Rejected(_) => true,
-            Self::Log(r) => r.is_full(),
+            Self::Log(r) => r.reader.is_full(),
             _ => false,
         }
     }
@@ -303,7 +320,7 @@ impl RecordingReader {
         if let Self::Sniffing(head) = self {
             let head = std::mem::take(head);
             *self = if sd_log::looks_like_log(&head) {
-                let mut r = LogReader::new();
+                let mut r = StreamedLog::default();
                 r.push(&head);
                 Self::Log(Box::new(r))
             } else if looks_binary(&head[..head.len().min(SNIFF_LEN)]) {
@@ -318,15 +335,70 @@ impl RecordingReader {
         self.finish_with_mapping(None)
     }
 
+    /// A log's modules decoded so far, in physical units on their own clocks (`clock_t_s`), in
+    /// the order of the finished recording's modules: node id and samples. Empty for text, and
+    /// until the log's DEVICE_INFO and first sample are in.
+    pub fn modules_so_far(&self) -> Vec<(u8, &PhysicalSamples)> {
+        match self {
+            Self::Log(r) => r.converted.iter().map(|(id, s)| (*id, s)).collect(),
+            _ => Vec::new(),
+        }
+    }
+
     /// Like [`Self::finish`]; a CSV no importer knows is read with `mapping`.
     pub fn finish_with_mapping(mut self, mapping: Option<&ColumnMapping>) -> Result<Recording, String> {
         self.decide();
         match self {
-            Self::Log(r) => recording_from_log(r.finish()),
+            Self::Log(r) => r.finish(),
             Self::Text(t) => open_text(&t, mapping),
             Self::Rejected(reason) => Err(reason),
             Self::Sniffing(_) => unreachable!("decide() leaves the sniffing state"),
         }
+    }
+}
+
+/// A log read in chunks: each chunk's samples are converted to physical units as they come (what
+/// the finished recording holds, `modules_so_far` shows them while the file is read).
+#[derive(Debug, Default)]
+pub struct StreamedLog {
+    reader: LogReader,
+    /// The sensor models the samples were converted with, and the header frames they come from.
+    models: Option<(SensorModels, DeviceInfo, Option<crate::protocol::messages::Calibration>)>,
+    /// Per node of the log with samples (in the order they first sent one): id, samples so far.
+    converted: Vec<(u8, PhysicalSamples)>,
+}
+
+impl StreamedLog {
+    fn push(&mut self, chunk: &[u8]) {
+        self.reader.push(chunk);
+        let log = self.reader.log_so_far();
+        let Some(info) = log.device_info else { return };
+        if log.sample_count() == 0 {
+            return; // the calibration frame follows DEVICE_INFO: convert from the first sample on
+        }
+        let (models, _, _) = self.models.get_or_insert_with(|| (SensorModels::new(&info, log.calibration.as_ref()), info, log.calibration));
+        for node in log.nodes.iter().filter(|n| !n.is_empty()) {
+            let i = match self.converted.iter().position(|(id, _)| *id == node.node_id) {
+                Some(i) => i,
+                None => {
+                    let empty = PhysicalSamples { mag_unit: Some(models.mag_unit), ..Default::default() };
+                    self.converted.push((node.node_id, empty));
+                    self.converted.len() - 1
+                }
+            };
+            models.apply_from(node, &mut self.converted[i].1);
+        }
+    }
+
+    /// The recording: the samples converted while reading, when the header frames they were
+    /// converted with are the log's (else converted again).
+    fn finish(self) -> Result<Recording, String> {
+        let log = self.reader.finish();
+        let kept = match self.models {
+            Some((_, info, cal)) if log.device_info == Some(info) && log.calibration == cal => self.converted,
+            _ => Vec::new(),
+        };
+        recording_from_log(log, kept)
     }
 }
 
@@ -424,7 +496,9 @@ fn recording_from_import(modules: Vec<ImportedModule>) -> Result<Recording, Stri
     })
 }
 
-fn recording_from_log(log: sd_log::LogFile) -> Result<Recording, String> {
+/// The recording of a log; `converted`: nodes' samples already in physical units (`StreamedLog`),
+/// by node id (the others are converted here).
+fn recording_from_log(log: sd_log::LogFile, mut converted: Vec<(u8, PhysicalSamples)>) -> Result<Recording, String> {
     if log.sample_count() == 0 {
         return Err(format!(
             "no samples could be read ({} of {} bytes did not decode)",
@@ -439,14 +513,22 @@ fn recording_from_log(log: sd_log::LogFile) -> Result<Recording, String> {
         .iter()
         .filter(|node| !node.is_empty())
         .map(|node| {
-            let mut samples = models.apply(node);
+            let samples = match converted.iter().position(|(id, s)| *id == node.node_id && s.t_s.len() == node.len()) {
+                Some(i) => std::mem::take(&mut converted[i].1),
+                None => models.apply(node),
+            };
+            let mut m = ModuleRecording { samples, ..Default::default() };
             // Modules of one file share the device clock origin of the earliest sample.
             let offset_s = node.t_us.first().map_or(0.0, |&t| (t - t0_us) as f64 * 1e-6);
-            samples.t_s.iter_mut().for_each(|t| *t += offset_s);
+            if offset_s != 0.0 {
+                m.keep_clock();
+            }
+            m.samples.t_s.iter_mut().for_each(|t| *t += offset_s);
             ModuleRecording {
                 file_name: String::new(),
                 node_id: Some(node.node_id),
-                samples,
+                samples: m.samples,
+                clock_t_s: m.clock_t_s,
                 truth_enu_wxyz: Vec::new(),
                 missing_samples: node.seq_gaps,
                 restarts: node.restarts,

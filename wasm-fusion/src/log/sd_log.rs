@@ -233,6 +233,12 @@ impl LogReader {
         Self { out: Vec::with_capacity(1), sample_limit: limit, ..Default::default() }
     }
 
+    /// What was decoded so far (the header frames, each node's samples): a file read in chunks
+    /// is shown as it comes.
+    pub fn log_so_far(&self) -> &LogFile {
+        &self.log
+    }
+
     /// Bytes pushed so far.
     pub fn bytes_read(&self) -> usize {
         self.offset

@@ -12,7 +12,8 @@ use crate::filters::chunked_track::ChunkedTrack;
 use crate::filters::registry::{run_batch, FILTER_NAMES};
 use crate::json::Json;
 use crate::log::import::{opensim_sto, ColumnMapping};
-use crate::log::physical_units::MagUnit;
+use crate::filters::SampleSeries;
+use crate::log::physical_units::{MagUnit, PhysicalSamples};
 use crate::log::recording::{self, ModuleRecording, Recording, RecordingFormat, RecordingReader};
 use crate::log::sd_log;
 use crate::orientation::EarthFrame;
@@ -30,24 +31,144 @@ struct Track {
     flags: Vec<u16>,
 }
 
-/// Reads a file fed in chunks (`push`), then `finish` opens it.
+/// Reads a file fed in chunks (`push`), then `finish` opens it. With `fuseWhileReading`, a log's
+/// modules are fused as their samples come, so what was read can be shown (`loaded…`, `plot`)
+/// while the rest of the file is read.
 #[wasm_bindgen]
 pub struct RecordingReaderJs {
     inner: Option<RecordingReader>,
     bytes: usize,
+    /// The online filter run while reading, and per module decoded so far its track.
+    fusing: Option<(String, Vec<StreamedTrack>)>,
+}
+
+/// A module's track fused while its file is read: the filter's state carried from chunk to chunk.
+struct StreamedTrack {
+    fusion: ChunkedTrack,
+    track: Track,
 }
 
 #[wasm_bindgen]
 impl RecordingReaderJs {
     #[wasm_bindgen(constructor)]
     pub fn new() -> RecordingReaderJs {
-        Self { inner: Some(RecordingReader::new()), bytes: 0 }
+        Self { inner: Some(RecordingReader::new()), bytes: 0, fusing: None }
+    }
+
+    /// Fuse a log's modules with the online `filter` (default settings, sensor-to-ENU) as their
+    /// samples are read; the finished recording keeps these tracks (the same as fused after
+    /// reading: the filters run on each module's own clock, `ModuleRecording::clock_t_s`).
+    #[wasm_bindgen(js_name = fuseWhileReading)]
+    pub fn fuse_while_reading(&mut self, filter: &str) -> Result<(), JsError> {
+        ChunkedTrack::new(filter, "", EarthFrame::Enu).map_err(|e| JsError::new(&e))?;
+        self.fusing = Some((filter.to_string(), Vec::new()));
+        Ok(())
     }
 
     pub fn push(&mut self, chunk: &[u8]) -> Result<(), JsError> {
-        self.inner.as_mut().ok_or_else(|| JsError::new("the reader is finished"))?.push(chunk);
+        let reader = self.inner.as_mut().ok_or_else(|| JsError::new("the reader is finished"))?;
+        reader.push(chunk);
         self.bytes += chunk.len();
+        if let Some((filter, tracks)) = &mut self.fusing {
+            for (k, (_, samples)) in reader.modules_so_far().into_iter().enumerate() {
+                if k == tracks.len() {
+                    let fusion = ChunkedTrack::new(filter, "", EarthFrame::Enu).map_err(|e| JsError::new(&e))?;
+                    tracks.push(StreamedTrack {
+                        fusion,
+                        track: Track { quat_wxyz: Vec::new(), euler_deg: Vec::new(), flags: Vec::new() },
+                    });
+                }
+                let t = &mut tracks[k];
+                let from = t.track.flags.len();
+                let (x, y) = (3 * from, 4 * from);
+                let s = samples;
+                let mag = if s.mag.is_empty() { &s.mag[..] } else { &s.mag[x..] };
+                let new = SampleSeries { t_s: &s.t_s[from..], acc_m_s2: &s.acc_m_s2[x..], gyr_rad_s: &s.gyr_rad_s[x..], mag_ut: mag };
+                t.fusion.push(&new, &mut t.track.quat_wxyz, &mut t.track.flags);
+                t.track.euler_deg.extend(euler_deg_from_quaternions(&t.track.quat_wxyz[y..]));
+            }
+        }
         Ok(())
+    }
+
+    /// Modules decoded (and fused) so far (`fuseWhileReading`), in the finished recording's order.
+    #[wasm_bindgen(getter, js_name = loadedModules)]
+    pub fn loaded_modules(&self) -> usize {
+        self.fusing.as_ref().map_or(0, |(_, t)| t.len())
+    }
+
+    fn loaded(&self, k: usize) -> Result<(u8, &PhysicalSamples, &Track), JsError> {
+        let tracks = self.fusing.as_ref().map(|(_, t)| t);
+        let modules = self.inner.as_ref().map(RecordingReader::modules_so_far).unwrap_or_default();
+        match (modules.get(k), tracks.and_then(|t| t.get(k))) {
+            (Some(&(id, s)), Some(t)) => Ok((id, s, &t.track)),
+            _ => Err(JsError::new(&format!("no module {k} read yet"))),
+        }
+    }
+
+    /// Node id of loaded module k.
+    #[wasm_bindgen(js_name = loadedNodeId)]
+    pub fn loaded_node_id(&self, k: usize) -> Result<u8, JsError> {
+        Ok(self.loaded(k)?.0)
+    }
+
+    /// "uT" or "local_field" (see `RecordingJs.magUnit`).
+    #[wasm_bindgen(js_name = loadedMagUnit)]
+    pub fn loaded_mag_unit(&self, k: usize) -> Result<String, JsError> {
+        Ok(mag_unit_name(self.loaded(k)?.1.mag_unit).into())
+    }
+
+    /// Samples of module k read and fused so far.
+    #[wasm_bindgen(js_name = loadedLength)]
+    pub fn loaded_length(&self, k: usize) -> Result<usize, JsError> {
+        Ok(self.loaded(k)?.2.flags.len())
+    }
+
+    /// Module k's time from sample `from` on, s on its own clock (since its first sample; the
+    /// finished recording puts it on the session's time base).
+    #[wasm_bindgen(js_name = loadedTS)]
+    pub fn loaded_t_s(&self, k: usize, from: usize) -> Result<Vec<f64>, JsError> {
+        let (_, s, t) = self.loaded(k)?;
+        Ok(s.t_s[from..t.flags.len()].to_vec())
+    }
+
+    /// Module k's fused orientation from sample `from` on, `[w, x, y, z]` per sample.
+    #[wasm_bindgen(js_name = loadedQuaternions)]
+    pub fn loaded_quaternions(&self, k: usize, from: usize) -> Result<Vec<f32>, JsError> {
+        Ok(self.loaded(k)?.2.quat_wxyz[4 * from..].to_vec())
+    }
+
+    #[wasm_bindgen(js_name = loadedEulerDeg)]
+    pub fn loaded_euler_deg(&self, k: usize, from: usize) -> Result<Vec<f32>, JsError> {
+        Ok(self.loaded(k)?.2.euler_deg[3 * from..].to_vec())
+    }
+
+    #[wasm_bindgen(js_name = loadedFlags)]
+    pub fn loaded_flags(&self, k: usize, from: usize) -> Result<Vec<u16>, JsError> {
+        Ok(self.loaded(k)?.2.flags[from..].to_vec())
+    }
+
+    /// `RecordingJs.plot` of what module k has loaded: "acc", "gyr", "mag", "euler:<the filter
+    /// fused while reading>" (other sources and comparisons need the whole file).
+    pub fn plot(&self, k: usize, channel: &str, from_s: f64, to_s: f64, buckets: usize) -> Result<Vec<f32>, JsError> {
+        let (_, s, track) = self.loaded(k)?;
+        let n = track.flags.len();
+        let t = &s.t_s[..n];
+        let filter = self.fusing.as_ref().map_or("", |(f, _)| f.as_str());
+        let values = match channel.split_once(':') {
+            Some(("euler", source)) if source == filter => &track.euler_deg[..],
+            Some(_) => return Err(JsError::new(&format!("'{channel}' is shown once the whole file is read"))),
+            None => sensor_channel(s, channel)?,
+        };
+        let values = if values.is_empty() { values } else { &values[..3 * n] }; // mag may be absent
+        Ok(envelope(t, values, 3, 3, from_s, to_s, buckets))
+    }
+
+    /// `RecordingJs.plotFlags` of what module k has loaded (the filter fused while reading).
+    #[wasm_bindgen(js_name = plotFlags)]
+    pub fn plot_flags(&self, k: usize, from_s: f64, to_s: f64, buckets: usize) -> Result<Vec<u16>, JsError> {
+        let (_, s, track) = self.loaded(k)?;
+        Ok(flag_envelope(&s.t_s[..track.flags.len()], &track.flags, from_s, to_s, buckets))
     }
 
     #[wasm_bindgen(getter, js_name = bytesRead)]
@@ -93,7 +214,17 @@ impl RecordingReaderJs {
             m => Some(ColumnMapping::parse(m).map_err(|e| JsError::new(&format!("column mapping: {e}")))?),
         };
         let reader = self.inner.take().ok_or_else(|| JsError::new("the reader is finished"))?;
-        reader.finish_with_mapping(mapping.as_ref()).map(RecordingJs::new).map_err(|e| JsError::new(&e))
+        let mut rec = reader.finish_with_mapping(mapping.as_ref()).map(RecordingJs::new).map_err(|e| JsError::new(&e))?;
+        // The tracks fused while reading: module k of the log is module k of the recording when
+        // it holds the samples they were fused from (else they are fused again on first use).
+        if let Some((filter, tracks)) = self.fusing.take() {
+            for (k, t) in tracks.into_iter().enumerate() {
+                if rec.inner.modules.get(k).is_some_and(|m| m.len() == t.track.flags.len()) {
+                    rec.tracks.insert((k, filter.clone()), t.track);
+                }
+            }
+        }
+        Ok(rec)
     }
 }
 
@@ -237,8 +368,11 @@ impl RecordingJs {
         self.inner.set_file_name(name);
     }
 
-    /// Add the modules of another file of the same session (then `completeSession`).
+    /// Add the modules of another file of the same session (then `completeSession`), with the
+    /// tracks already fused.
     pub fn absorb(&mut self, other: RecordingJs) {
+        let first = self.inner.modules.len();
+        self.tracks.extend(other.tracks.into_iter().map(|((i, source), t)| ((first + i, source), t)));
         self.inner.absorb(other.inner);
     }
 
@@ -247,9 +381,10 @@ impl RecordingJs {
     /// (time-sync beacons, else sync events, else the starts; `crate::sync::session_alignment`).
     #[wasm_bindgen(js_name = completeSession)]
     pub fn complete_session(&mut self) -> Result<(), JsError> {
-        self.inner.complete_session().map_err(|e| JsError::new(&e))?;
-        self.tracks.clear();
-        Ok(())
+        // The tracks stay: the filters ran on each module's own clock, which the session's time
+        // base does not change (`ModuleRecording::clock_t_s`); joined modules come after the others.
+        self.inner.complete_session().map_err(|e| JsError::new(&e))
+
     }
 
     /// How module i was aligned: "beacons", "sync_events", "start_event", "start_only",
@@ -309,12 +444,7 @@ impl RecordingJs {
     /// "uT", "local_field" (calibrated onto the unit sphere) or "" (no magnetometer).
     #[wasm_bindgen(js_name = magUnit)]
     pub fn mag_unit(&self, i: usize) -> Result<String, JsError> {
-        Ok(match self.module(i)?.samples.mag_unit {
-            Some(MagUnit::Microtesla) => "uT",
-            Some(MagUnit::LocalField) => "local_field",
-            None => "",
-        }
-        .into())
+        Ok(mag_unit_name(self.module(i)?.samples.mag_unit).into())
     }
 
     /// Orientation sources of module i: the filters (default first), then "on-board" and
@@ -404,11 +534,9 @@ impl RecordingJs {
         let t = &m.samples.t_s;
         let env = |v: &[f32], ch| envelope(t, v, ch, ch, from_s, to_s, buckets);
         Ok(match parsed {
-            (Some("acc"), None, _) => env(&m.samples.acc_m_s2, 3),
-            (Some("gyr"), None, _) => env(&m.samples.gyr_rad_s, 3),
-            (Some("mag"), None, _) => env(&m.samples.mag, 3),
             (Some("euler"), Some(source), None) => env(&self.tracks[&(i, source.to_string())].euler_deg, 3),
             (Some("difference"), Some(_), Some(_)) => env(&difference.unwrap_or_default(), 1),
+            (Some(sensor), None, _) => env(sensor_channel(&m.samples, sensor)?, 3),
             _ => return Err(JsError::new(&format!("unknown plot channel '{channel}'"))),
         })
     }
@@ -511,5 +639,23 @@ impl RecordingJs {
     #[wasm_bindgen(getter, js_name = truncatedTail)]
     pub fn truncated_tail(&self) -> bool {
         self.inner.report.as_ref().is_some_and(|r| r.truncated_tail)
+    }
+}
+
+fn mag_unit_name(unit: Option<MagUnit>) -> &'static str {
+    match unit {
+        Some(MagUnit::Microtesla) => "uT",
+        Some(MagUnit::LocalField) => "local_field",
+        None => "",
+    }
+}
+
+/// A sensor's plot channel: "acc" (m/s²), "gyr" (rad/s), "mag", 3 values per sample.
+fn sensor_channel<'a>(s: &'a PhysicalSamples, channel: &str) -> Result<&'a [f32], JsError> {
+    match channel {
+        "acc" => Ok(&s.acc_m_s2),
+        "gyr" => Ok(&s.gyr_rad_s),
+        "mag" => Ok(&s.mag),
+        _ => Err(JsError::new(&format!("unknown plot channel '{channel}'"))),
     }
 }
