@@ -4,5 +4,5 @@
 import { buildTools } from '../../scripts/run-tool.mjs';
 
 export default function setup(): void {
-  buildTools(['body_accuracy']);
+  buildTools(['body_accuracy', 'csv_to_log']);
 }

@@ -1,7 +1,6 @@
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { describe, expect, it } from 'vitest';
-import { helpersFor } from '../../web/src/recordings/parallel-fusion';
 import { ONBOARD, RecordingSession } from '../../web/src/recordings/recording-jobs';
 import { byteStream, ColumnMappingNeeded, readRecording } from '../../web/src/shared/read-recording';
 import { fusion } from './wasm';
@@ -154,49 +153,5 @@ describe('recording jobs (worker logic, real WASM)', () => {
     const { columns } = session.exportSto('madgwick');
     expect(columns).toEqual(['unknown_columns_imu']);
     session.free();
-  });
-
-  it('keeps a track fused elsewhere (the helpers of parallel-fusion) equal to one fused in the recording', async () => {
-    const read = async () => readRecording(fusion, await byteStream(new Blob([toArrayBuffer(demoLog())])));
-    const [inside, outside] = [await read(), await read()];
-    const source = inside.sources(0)[0];
-    // As a helper does it: in chunks, into arrays of the module's length.
-    const [tS, acc, gyr, mag] = [outside.tS(0), outside.accMS2(0), outside.gyrRadS(0), outside.mag(0)];
-    const n = tS.length;
-    const quat = new Float32Array(4 * n);
-    const flags = new Uint16Array(n);
-    const track = new fusion.TrackFusion(source, '');
-    for (const [from, to] of [
-      [0, 1000],
-      [1000, 1001],
-      [1001, n],
-    ]) {
-      const xyz = (a: Float32Array) => a.subarray(3 * from, 3 * to);
-      track.push(tS.subarray(from, to), xyz(acc), xyz(gyr), xyz(mag), quat.subarray(4 * from, 4 * to), flags.subarray(from, to));
-    }
-    expect(() =>
-      track.push(tS.subarray(0, 2), acc.subarray(0, 6), gyr.subarray(0, 6), mag.subarray(0, 6), quat.subarray(0, 4), flags.subarray(0, 2)),
-    ).toThrow(/output arrays/);
-    track.free();
-    expect(() => new fusion.TrackFusion('robust_offline', '')).toThrow(/no online filter/);
-    const batch = fusion.fuse(source, '', tS, acc, gyr, mag, 'enu'); // the whole-recording batch run
-    expect(quat).toEqual(batch.quaternions());
-    expect(flags).toEqual(batch.flags());
-    batch.free();
-    outside.setTrack(0, source, quat, flags);
-    expect(outside.trackQuaternions(0, source)).toEqual(inside.trackQuaternions(0, source));
-    expect(outside.trackEulerDeg(0, source)).toEqual(inside.trackEulerDeg(0, source));
-    expect(outside.trackFlags(0, source)).toEqual(inside.trackFlags(0, source));
-    expect(() => outside.setTrack(0, source, new Float32Array(4 * n - 4), new Uint16Array(n))).toThrow(/needs \d+ samples/);
-    expect(() => outside.setTrack(0, ONBOARD, new Float32Array(4 * n), new Uint16Array(n))).toThrow(/not a filter/);
-    expect(() => outside.setTrack(3, source, new Float32Array(0), new Uint16Array(0))).toThrow(/no module 3/);
-    inside.free();
-    outside.free();
-  });
-
-  it('uses one helper per core but one, up to three, and none on one core', () => {
-    expect([1, 2, 3, 6].map((modules) => helpersFor(modules, 2))).toEqual([0, 1, 1, 1]);
-    expect([3, 6].map((modules) => helpersFor(modules, 8))).toEqual([2, 3]);
-    expect(helpersFor(3, 1)).toBe(0);
   });
 });

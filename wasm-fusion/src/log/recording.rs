@@ -320,7 +320,7 @@ impl RecordingReader {
         if let Self::Sniffing(head) = self {
             let head = std::mem::take(head);
             *self = if sd_log::looks_like_log(&head) {
-                let mut r = StreamedLog::default();
+                let mut r = StreamedLog { reader: LogReader::new(), models: None, converted: Vec::new() };
                 r.push(&head);
                 Self::Log(Box::new(r))
             } else if looks_binary(&head[..head.len().min(SNIFF_LEN)]) {
@@ -359,7 +359,7 @@ impl RecordingReader {
 
 /// A log read in chunks: each chunk's samples are converted to physical units as they come (what
 /// the finished recording holds, `modules_so_far` shows them while the file is read).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct StreamedLog {
     reader: LogReader,
     /// The sensor models the samples were converted with, and the header frames they come from.

@@ -7,7 +7,6 @@
 
 use wasm_bindgen::prelude::*;
 
-use crate::filters::chunked_track::ChunkedTrack;
 use crate::filters::registry::{build_online, run_batch, FILTER_NAMES};
 use crate::filters::{flags, MargSample, OrientationFilter, SampleSeries};
 use crate::orientation::{change_earth_frame, near_default_gimbal_lock, EarthFrame, EulerZyx};
@@ -119,50 +118,6 @@ pub fn fuse(
     let series = SampleSeries::new(t_s, acc_m_s2, gyr_rad_s, mag_ut).map_err(|e| JsError::new(&e))?;
     let out = run_batch(filter, params, &series, frame(earth_frame)?).map_err(|e| JsError::new(&e))?;
     Ok(out.into())
-}
-
-/// An online filter over a recording given in chunks, orientation as f32, sensor-to-ENU: what
-/// `RecordingJs` keeps as a track, computed the same way (the recordings worker's helpers, which
-/// hold one chunk of a module at a time).
-#[wasm_bindgen]
-pub struct TrackFusion {
-    inner: ChunkedTrack,
-    quat_wxyz: Vec<f32>,
-    flags: Vec<u16>,
-}
-
-#[wasm_bindgen]
-impl TrackFusion {
-    /// An online filter of `filterNames()` (offline filters need the whole recording: refused).
-    #[wasm_bindgen(constructor)]
-    pub fn new(filter: &str, params: &str) -> Result<TrackFusion, JsError> {
-        let inner = ChunkedTrack::new(filter, params, EarthFrame::Enu).map_err(|e| JsError::new(&e))?;
-        Ok(Self { inner, quat_wxyz: Vec::new(), flags: Vec::new() })
-    }
-
-    /// Fuse the next samples (3 values per sample for `acc`, `gyr`, `mag`; `mag` may be empty);
-    /// their orientations (4 per sample) and flags are written into `quat_wxyz` and `flags`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn push(
-        &mut self,
-        t_s: &[f64],
-        acc_m_s2: &[f32],
-        gyr_rad_s: &[f32],
-        mag_ut: &[f32],
-        quat_wxyz: &mut [f32],
-        flags: &mut [u16],
-    ) -> Result<(), JsError> {
-        let series = SampleSeries::new(t_s, acc_m_s2, gyr_rad_s, mag_ut).map_err(|e| JsError::new(&e))?;
-        if quat_wxyz.len() != 4 * series.len() || flags.len() != series.len() {
-            return Err(JsError::new("the output arrays must hold 4 quaternion values and 1 flag set per sample"));
-        }
-        self.quat_wxyz.clear();
-        self.flags.clear();
-        self.inner.push(&series, &mut self.quat_wxyz, &mut self.flags);
-        quat_wxyz.copy_from_slice(&self.quat_wxyz);
-        flags.copy_from_slice(&self.flags);
-        Ok(())
-    }
 }
 
 /// A filter fed one sample at a time (live streams).

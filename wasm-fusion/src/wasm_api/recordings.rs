@@ -479,27 +479,6 @@ impl RecordingJs {
         Ok(self.track(i, source)?.flags.clone())
     }
 
-    /// Keep module i's track from filter `source`, fused elsewhere from this module's own samples
-    /// (`tS`, `accMS2`, `gyrRadS`, `mag`) with default settings (`TrackFusion`): the recordings
-    /// worker's helpers fuse the modules of a session in parallel. Later reads of that track use it.
-    #[wasm_bindgen(js_name = setTrack)]
-    pub fn set_track(&mut self, i: usize, source: &str, quat_wxyz: Vec<f32>, flags: Vec<u16>) -> Result<(), JsError> {
-        let n = self.module(i)?.len();
-        if !FILTER_NAMES.contains(&source) {
-            return Err(JsError::new(&format!("'{source}' is not a filter of this build")));
-        }
-        if quat_wxyz.len() != 4 * n || flags.len() != n {
-            return Err(JsError::new(&format!(
-                "a track of module {i} needs {n} samples: got {} quaternion values and {} flags",
-                quat_wxyz.len(),
-                flags.len()
-            )));
-        }
-        let track = Track { euler_deg: euler_deg_from_quaternions(&quat_wxyz), quat_wxyz, flags };
-        self.tracks.insert((i, source.to_string()), track);
-        Ok(())
-    }
-
     /// Angle between the tracks of two sources, degrees per sample.
     #[wasm_bindgen(js_name = differenceDeg)]
     pub fn difference_deg(&mut self, i: usize, a: &str, b: &str) -> Result<Vec<f32>, JsError> {

@@ -81,23 +81,12 @@ export class RecordingSession {
 
   /** Plot envelopes of module `i` for a time range. */
   plot(i: number, source: string, compare: string, fromS: number, toS: number, buckets: number): PlotData {
-    const p = (channel: string) => this.rec.plot(i, channel, fromS, toS, buckets);
-    const gyr = p('gyr');
-    const points = gyr.length / 4;
-    for (let k = points; k < gyr.length; k++) gyr[k] *= RAD_TO_DEG;
-    return {
-      fromS,
-      toS,
-      acc: p('acc'),
-      gyr,
-      mag: this.rec.magUnit(i) ? p('mag') : new Float32Array(),
-      euler: p(`euler:${source}`),
-      difference: compare ? p(`difference:${source}:${compare}`) : new Float32Array(),
-      flags: this.rec.plotFlags(i, source, fromS, toS, buckets),
-      gaps: gapsIn(this.gaps[i] ?? new Float64Array(), fromS, toS),
-      source,
-      compare,
-    };
+    return plotData(
+      (channel) => this.rec.plot(i, channel, fromS, toS, buckets),
+      { fromS, toS, source, compare, hasMag: this.rec.magUnit(i) !== '' },
+      this.rec.plotFlags(i, source, fromS, toS, buckets),
+      gapsIn(this.gaps[i] ?? new Float64Array(), fromS, toS),
+    );
   }
 
   /** CSV (readable again by the app) of module `i` between `fromS` and `toS`. */
@@ -138,6 +127,31 @@ export class RecordingSession {
   free(): void {
     this.rec.free();
   }
+}
+
+/** The plots of a time range from `envelope(channel)` (wasm `plot`): gyroscope in °/s. */
+export function plotData(
+  envelope: (channel: string) => Float32Array,
+  r: { fromS: number; toS: number; source: string; compare: string; hasMag: boolean },
+  flags: Uint16Array,
+  gaps: Float64Array,
+): PlotData {
+  const gyr = envelope('gyr');
+  const points = gyr.length / 4;
+  for (let k = points; k < gyr.length; k++) gyr[k] *= RAD_TO_DEG;
+  return {
+    fromS: r.fromS,
+    toS: r.toS,
+    acc: envelope('acc'),
+    gyr,
+    mag: r.hasMag ? envelope('mag') : new Float32Array(),
+    euler: envelope(`euler:${r.source}`),
+    difference: r.compare ? envelope(`difference:${r.source}:${r.compare}`) : new Float32Array(),
+    flags,
+    gaps,
+    source: r.source,
+    compare: r.compare,
+  };
 }
 
 /** What module i's time base rests on (after `completeSession`). */

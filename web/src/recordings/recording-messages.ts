@@ -127,13 +127,35 @@ export interface MappingNeeded {
   needsMapping: { fileName: string; proposal: ColumnProposal };
 }
 
+/** What was read of a log since the last part (`Job.part` of `open`): the worker decodes and fuses
+ * the file as it reads it, so the first minutes play while the rest loads. Module k is module k of
+ * the opened recording; times are on each module's own clock (s since its first sample) until the
+ * answer puts them on the session's time base. */
+export interface LoadedPart {
+  /** The filter fused while reading (the default source). */
+  source: string;
+  modules: {
+    nodeId: number;
+    magUnit: string;
+    /** The samples after those of earlier parts. */
+    tS: Float64Array;
+    quatWxyz: Float32Array;
+    eulerDeg: Float32Array;
+    flags: Uint16Array;
+  }[];
+  bytesRead: number;
+  bytesTotal: number;
+}
+
+export function partBuffers(p: LoadedPart): ArrayBuffer[] {
+  return p.modules.flatMap((m) => [m.tS.buffer, m.quatWxyz.buffer, m.eulerDeg.buffer, m.flags.buffer] as ArrayBuffer[]);
+}
+
 export interface OpenedAnswer {
   needsMapping?: undefined;
   recording: OpenedRecording;
   elapsedMs: number;
   bytesPerS: number;
-  /** Modules fused by the worker's helpers in parallel (0: all in the worker). */
-  fusedInHelpers: number;
 }
 
 export function trackBuffers(t: OrientationTrack): ArrayBuffer[] {
@@ -149,14 +171,4 @@ export function recordingBuffers(rec: OpenedRecording): ArrayBuffer[] {
 
 export function plotBuffers(p: PlotData): ArrayBuffer[] {
   return [p.acc, p.gyr, p.mag, p.euler, p.difference, p.flags].map((a) => a.buffer as ArrayBuffer);
-}
-
-/** The requests of the recordings worker's fusion helpers (`fusion-helper-worker.ts`). */
-export interface FusionHelperProtocol {
-  /** Fuse one module's samples (`tS` s, `accMS2`, `gyrRadS`, `mag` as `RecordingJs` gives them)
-   * with the online `filter` at its default settings, sensor-to-ENU (an offline filter is refused). */
-  fuse: {
-    request: { filter: string; tS: Float64Array; accMS2: Float32Array; gyrRadS: Float32Array; mag: Float32Array };
-    answer: { quatWxyz: Float32Array; flags: Uint16Array };
-  };
 }

@@ -9,6 +9,14 @@ export type { ColumnProposal };
 
 type Fusion = typeof WasmFusion;
 type RecordingJs = WasmFusion.RecordingJs;
+type RecordingReaderJs = WasmFusion.RecordingReaderJs;
+
+/** Fuse a log's modules with `filter` as they are read (`RecordingReaderJs.fuseWhileReading`),
+ * and show what was read: `onRead` is called after each piece of the stream with the reader. */
+export interface ReadWhileFusing {
+  filter: string;
+  onRead: (reader: RecordingReaderJs) => void | Promise<void>;
+}
 
 /** Bytes handed to WASM at a time: large files are never copied whole. */
 const CHUNK_BYTES = 4 << 20;
@@ -35,15 +43,18 @@ export async function readRecording(
   stream: ReadableStream<Uint8Array>,
   onBytes?: (n: number) => void,
   mappingFor?: (headerLine: string) => string | undefined,
+  whileFusing?: ReadWhileFusing,
 ): Promise<RecordingJs> {
   const reader = new fusion.RecordingReaderJs();
   try {
+    if (whileFusing) reader.fuseWhileReading(whileFusing.filter);
     const source = stream.getReader();
     for (;;) {
       const { done, value } = await source.read();
       if (done) break;
       for (let off = 0; off < value.length; off += CHUNK_BYTES) reader.push(value.subarray(off, off + CHUNK_BYTES));
       onBytes?.(reader.bytesRead);
+      await whileFusing?.onRead(reader);
       if (reader.done) {
         // Refused from its head, or the sample budget is spent: the rest of a huge file is not read.
         await source.cancel();

@@ -10,12 +10,15 @@ export interface RequestOptions {
   transfer?: Transferable[];
   /** Progress reported by the worker while the request runs. */
   onProgress?: (stage: string, fraction: number) => void;
+  /** Parts of the answer the worker sends ahead of it (`Job.part`), in order. */
+  onPart?: (value: unknown) => void;
 }
 
 interface Pending {
   resolve(value: unknown): void;
   reject(error: Error): void;
   onProgress?: RequestOptions['onProgress'];
+  onPart?: RequestOptions['onPart'];
 }
 
 export class WorkerClient<P extends Protocol<P>> {
@@ -38,7 +41,7 @@ export class WorkerClient<P extends Protocol<P>> {
     const worker = this.worker;
     const id = this.nextId++;
     return new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve: resolve as (value: unknown) => void, reject, onProgress: options.onProgress });
+      this.pending.set(id, { resolve: resolve as (value: unknown) => void, reject, onProgress: options.onProgress, onPart: options.onPart });
       const message = { id, type, body } as RequestMessage<P>;
       worker.postMessage(message, options.transfer ?? []);
     });
@@ -66,6 +69,10 @@ export class WorkerClient<P extends Protocol<P>> {
       if (!p) return;
       if (msg.kind === 'progress') {
         p.onProgress?.(msg.stage, msg.fraction);
+        return;
+      }
+      if (msg.kind === 'part') {
+        p.onPart?.(msg.value);
         return;
       }
       this.pending.delete(msg.id);

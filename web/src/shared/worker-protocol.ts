@@ -25,6 +25,7 @@ export type RequestMessage<P> = { [K in RequestType<P>]: { id: number; type: K; 
 export type ReplyMessage =
   | { id: number; kind: 'answer'; value: unknown }
   | { id: number; kind: 'progress'; stage: string; fraction: number }
+  | { id: number; kind: 'part'; value: unknown }
   | { id: number; kind: 'error'; message: string };
 
 /** What a handler can do besides answering. */
@@ -33,6 +34,9 @@ export interface Job {
   progress(stage: string, fraction: number): void;
   /** Transfer these buffers with the answer instead of copying them. */
   transfer(...buffers: ArrayBuffer[]): void;
+  /** Send part of the answer ahead of it (the first minutes of a recording while the rest is
+   * read), its buffers transferred. */
+  part(value: unknown, transfer: ArrayBuffer[]): void;
 }
 
 export type Handlers<P> = {
@@ -50,6 +54,7 @@ export function serveRequests<P extends Protocol<P>>(handlers: Handlers<P>, read
     const job: Job = {
       progress: (stage, fraction) => post({ id, kind: 'progress', stage, fraction }),
       transfer: (...buffers) => transfer.push(...buffers),
+      part: (value, buffers) => post({ id, kind: 'part', value }, buffers),
     };
     try {
       await ready;
