@@ -1,8 +1,9 @@
 // `npm run bench:logs`: open an hour-long three-module log (≈ 1.1 M samples, written from a real
-// BROAD trial by csv_to_log) in the app in headless Chromium, as a dropped file, and print:
-// time until it is decoded, fused with the default (robust) filter and playing; the page's
-// renderer memory growth relative to the file size; the longest main-thread task while loading
-// and while playing.
+// BROAD trial by csv_to_log) in the app in headless Chromium, as a dropped file, and print: time
+// until its first part plays (the worker decodes and fuses it as it reads, `state=streaming`) and
+// until the whole recording is loaded and playing (`state=playing`); the page's renderer memory
+// growth relative to the file size; the longest main-thread task while loading and while playing;
+// the frame rate while loading and after.
 import { mkdirSync, readdirSync, readFileSync, statSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { openApp } from '../tests/e2e/harness.mjs';
@@ -56,23 +57,42 @@ try {
           }),
         ).observe({ type: 'longtask' });
         const start = performance.now();
+        let firstMs;
+        let frames = 0;
+        let framesFromMs;
+        const loadedS = [];
+        const tick = () => {
+          frames++;
+          if (firstMs === undefined || document.body.dataset.state === 'streaming') requestAnimationFrame(tick);
+        };
         new MutationObserver((_, obs) => {
           const state = document.body.dataset.state;
+          if (document.body.dataset.loadedS) loadedS.push(document.body.dataset.loadedS);
+          if (firstMs === undefined && (state === 'streaming' || state === 'playing')) {
+            firstMs = performance.now() - start;
+            framesFromMs = performance.now();
+            requestAnimationFrame(tick);
+          }
           if (state === 'playing' || state === 'error') {
             obs.disconnect();
+            const loadedMs = performance.now() - start;
+            const fps = (frames * 1000) / (performance.now() - framesFromMs);
             // Let the first frames render before reading the long tasks.
             setTimeout(
               () =>
                 done({
-                  ms: performance.now() - start,
+                  firstMs,
+                  ms: loadedMs,
+                  fps,
                   state,
+                  loadedS,
                   longest: Math.max(0, ...longTasks),
                   status: document.getElementById('status').textContent,
                 }),
               300,
             );
           }
-        }).observe(document.body, { attributes: true, attributeFilter: ['data-state'] });
+        }).observe(document.body, { attributes: true, attributeFilter: ['data-state', 'data-loaded-s'] });
         const dt = new DataTransfer();
         dt.items.add(window.__benchFile);
         document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
@@ -104,12 +124,20 @@ try {
   console.log(`bench:logs — ${(fileBytes / 1e6).toFixed(1)} MB log, 3 modules × ${samples} samples, headless Chromium (SwiftShader)\n`);
   console.log('| measure | value | target |');
   console.log('|---|---|---|');
-  console.log(`| drop → decoded, fused (robust), playing | ${(loading.ms / 1000).toFixed(2)} s | ≤ 2 s |`);
+  const extents = loading.loadedS.filter((v) => v !== 'all').map(Number);
+  console.log(
+    `| drop → first part playing (decoded, fused with robust) | ${(loading.firstMs / 1000).toFixed(2)} s | ≤ 1.0 s (issue #17) |`,
+  );
+  console.log(`| drop → whole recording loaded, playing | ${(loading.ms / 1000).toFixed(2)} s | |`);
+  console.log(
+    `| loaded extent while loading | ${extents.length} steps, ${(extents[0] ?? 0).toFixed(0)} s → ${(extents.at(-1) ?? 0).toFixed(0)} s, then all | |`,
+  );
   console.log(
     `| renderer memory growth / file size | ${((peak - baseline) / fileBytes).toFixed(2)} × (${((peak - baseline) / 1e6).toFixed(0)} MB) | ≤ 4 × |`,
   );
   console.log(`| longest main-thread task while loading | ${loading.longest.toFixed(0)} ms | ≤ 50 ms |`);
   console.log(`| longest main-thread task while playing (3 s) | ${playing.longest.toFixed(0)} ms | ≤ 50 ms |`);
+  console.log(`| frame rate while loading (first part playing) | ${loading.fps.toFixed(0)} fps | |`);
   console.log(`| frame rate while playing | ${playing.fps.toFixed(0)} fps | |`);
   console.log(`\n${loading.status}`);
 } finally {

@@ -27,7 +27,8 @@ function piecesOf(bytes: Uint8Array, chunk: number): ReadableStream<Uint8Array> 
   return new ReadableStream({
     pull(c) {
       if (at >= bytes.length) c.close();
-      else c.enqueue(bytes.slice(at, (at += chunk)));
+      else c.enqueue(bytes.slice(at, at + chunk));
+      at += chunk;
     },
   });
 }

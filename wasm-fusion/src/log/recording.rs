@@ -376,7 +376,9 @@ impl StreamedLog {
         if log.sample_count() == 0 {
             return; // the calibration frame follows DEVICE_INFO: convert from the first sample on
         }
-        let (models, _, _) = self.models.get_or_insert_with(|| (SensorModels::new(&info, log.calibration.as_ref()), info, log.calibration));
+        let (models, _, _) = self
+            .models
+            .get_or_insert_with(|| (SensorModels::new(&info, log.calibration.as_ref()), info, log.calibration));
         for node in log.nodes.iter().filter(|n| !n.is_empty()) {
             let i = match self.converted.iter().position(|(id, _)| *id == node.node_id) {
                 Some(i) => i,

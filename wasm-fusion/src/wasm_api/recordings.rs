@@ -10,9 +10,9 @@ use super::fusion::{angle_between_deg, euler_deg_from_quaternions, FusionResult}
 use crate::envelope::{envelope, flag_envelope};
 use crate::filters::chunked_track::ChunkedTrack;
 use crate::filters::registry::{run_batch, FILTER_NAMES};
+use crate::filters::SampleSeries;
 use crate::json::Json;
 use crate::log::import::{opensim_sto, ColumnMapping};
-use crate::filters::SampleSeries;
 use crate::log::physical_units::{MagUnit, PhysicalSamples};
 use crate::log::recording::{self, ModuleRecording, Recording, RecordingFormat, RecordingReader};
 use crate::log::sd_log;
@@ -83,7 +83,12 @@ impl RecordingReaderJs {
                 let (x, y) = (3 * from, 4 * from);
                 let s = samples;
                 let mag = if s.mag.is_empty() { &s.mag[..] } else { &s.mag[x..] };
-                let new = SampleSeries { t_s: &s.t_s[from..], acc_m_s2: &s.acc_m_s2[x..], gyr_rad_s: &s.gyr_rad_s[x..], mag_ut: mag };
+                let new = SampleSeries {
+                    t_s: &s.t_s[from..],
+                    acc_m_s2: &s.acc_m_s2[x..],
+                    gyr_rad_s: &s.gyr_rad_s[x..],
+                    mag_ut: mag,
+                };
                 t.fusion.push(&new, &mut t.track.quat_wxyz, &mut t.track.flags);
                 t.track.euler_deg.extend(euler_deg_from_quaternions(&t.track.quat_wxyz[y..]));
             }
@@ -214,7 +219,8 @@ impl RecordingReaderJs {
             m => Some(ColumnMapping::parse(m).map_err(|e| JsError::new(&format!("column mapping: {e}")))?),
         };
         let reader = self.inner.take().ok_or_else(|| JsError::new("the reader is finished"))?;
-        let mut rec = reader.finish_with_mapping(mapping.as_ref()).map(RecordingJs::new).map_err(|e| JsError::new(&e))?;
+        let mut rec =
+            reader.finish_with_mapping(mapping.as_ref()).map(RecordingJs::new).map_err(|e| JsError::new(&e))?;
         // The tracks fused while reading: module k of the log is module k of the recording when
         // it holds the samples they were fused from (else they are fused again on first use).
         if let Some((filter, tracks)) = self.fusing.take() {
@@ -384,7 +390,6 @@ impl RecordingJs {
         // The tracks stay: the filters ran on each module's own clock, which the session's time
         // base does not change (`ModuleRecording::clock_t_s`); joined modules come after the others.
         self.inner.complete_session().map_err(|e| JsError::new(&e))
-
     }
 
     /// How module i was aligned: "beacons", "sync_events", "start_event", "start_only",

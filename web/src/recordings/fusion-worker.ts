@@ -31,7 +31,7 @@ const PART_INTERVAL_MS = 250;
 
 /** Send what `reader` fused since the last part (`sent`: samples sent per module). */
 function sendPart(reader: fusion.RecordingReaderJs, source: string, sent: number[], bytesTotal: number, job: Job): void {
-  const part: LoadedPart = { source, modules: [], bytesRead: reader.bytesRead, bytesTotal };
+  const part: LoadedPart = { source, flagNames: fusion.flagNames(), modules: [], bytesRead: reader.bytesRead, bytesTotal };
   for (let k = 0; k < reader.loadedModules; k++) {
     const from = sent[k] ?? 0;
     part.modules.push({

@@ -134,6 +134,8 @@ export interface MappingNeeded {
 export interface LoadedPart {
   /** The filter fused while reading (the default source). */
   source: string;
+  /** Names of the flag bits (`OpenedRecording.flagNames`). */
+  flagNames: string[];
   modules: {
     nodeId: number;
     magUnit: string;

@@ -11,8 +11,9 @@ import type { Tab } from '../shared/tab';
 import { setElementHook, setHook } from '../shared/test-hooks';
 import type { WorkerClient } from '../shared/worker-client';
 import { askColumnMapping, rememberedMappings } from './column-mapping-dialog';
+import { LoadingRecording } from './loading-recording';
 import { Player } from './player';
-import type { ModuleData, OpenedRecording, OrientationTrack, RecordingsProtocol } from './recording-messages';
+import type { LoadedPart, ModuleData, OpenedRecording, OrientationTrack, RecordingsProtocol } from './recording-messages';
 import { summaryTemplate } from './recording-summary';
 import { SensorPlots } from './sensor-plots';
 
@@ -43,6 +44,8 @@ export class RecordingsView implements Tab {
   private readonly plots: SensorPlots;
   private player?: Player;
   private recording?: OpenedRecording;
+  /** The file being read, its first part shown while the rest loads (module 0 of its log). */
+  private loading?: { rec: LoadingRecording; name: string; module: ModuleData; flagNames: string[]; plotsAtMs: number };
   private moduleIndex = 0;
   private track?: OrientationTrack;
   private compareTrack?: OrientationTrack;
@@ -84,15 +87,18 @@ export class RecordingsView implements Tab {
     setHook('state', 'loading');
     this.setStatus(`Opening ${name}…`);
     this.el.progress.hidden = this.el.cancel.hidden = false;
+    this.loading = undefined;
+    const fileName = 'files' in from ? (from.files[0]?.name ?? name) : name;
     try {
       const onProgress = (stage: string, fraction: number) => {
         this.el.progress.value = fraction;
         this.setStatus(`Opening ${name}: ${stage}…`);
       };
+      const onPart = (part: unknown) => this.showPart(part as LoadedPart, name, fileName);
       let reply =
         'files' in from
-          ? await this.worker.request('open', { name, files: from.files, mappings: rememberedMappings() }, { onProgress })
-          : await this.worker.request('open-url', { name, url: from.url }, { onProgress });
+          ? await this.worker.request('open', { name, files: from.files, mappings: rememberedMappings() }, { onProgress, onPart })
+          : await this.worker.request('open-url', { name, url: from.url }, { onProgress, onPart });
       while (reply.needsMapping && 'files' in from) {
         // A CSV of columns no importer knows: the user confirms the guess (remembered per header).
         const { fileName, proposal } = reply.needsMapping;
@@ -105,10 +111,11 @@ export class RecordingsView implements Tab {
         reply = await this.worker.request('open', { name, files: from.files, mappings: rememberedMappings() }, { onProgress });
       }
       if (reply.needsMapping) throw new Error(`${reply.needsMapping.fileName} needs a column mapping`);
+      const playedS = this.loading ? this.player?.currentS : undefined;
+      this.loading = undefined;
       this.recording = reply.recording;
       const mb = reply.bytesPerS / 1e6;
-      const helpers = reply.fusedInHelpers ? `; ${reply.fusedInHelpers + 1} modules fused in parallel` : ''; // the worker's and the helpers'
-      this.setStatus(`Decoded and fused in ${reply.elapsedMs.toFixed(0)} ms (worker, ${mb.toFixed(1)} MB/s${helpers}).`);
+      this.setStatus(`Decoded and fused in ${reply.elapsedMs.toFixed(0)} ms (worker, ${mb.toFixed(1)} MB/s).`);
       const modules = reply.recording.modules;
       const several = new Set(modules.map((m) => m.fileName)).size > 1;
       render(
@@ -119,8 +126,12 @@ export class RecordingsView implements Tab {
       );
       this.el.module.selectedIndex = 0;
       this.el.module.hidden = modules.length < 2;
-      this.showModule(0);
+      this.setLoadingControls(false);
+      this.showModule(0, playedS);
     } catch (err) {
+      if (this.loading) this.player?.pause(); // a part was shown: it stays, the file did not open
+      this.loading = undefined;
+      this.setLoadingControls(false);
       this.setStatus(`Could not open ${name}: ${(err as Error).message}`, true);
       setHook('state', 'error');
     } finally {
@@ -129,10 +140,66 @@ export class RecordingsView implements Tab {
   }
 
   private get module(): ModuleData {
-    return this.recording!.modules[this.moduleIndex];
+    return this.loading?.module ?? this.recording!.modules[this.moduleIndex];
   }
 
-  private showModule(index: number): void {
+  private get flagNames(): string[] {
+    return this.loading?.flagNames ?? this.recording!.flagNames;
+  }
+
+  /** A part of the file being read: the first plays at once (module 0 of the log, the default
+   * source), later ones extend it; the plots follow every second (unless zoomed). */
+  private showPart(part: LoadedPart, name: string, fileName: string): void {
+    const first = !this.loading;
+    if (first) {
+      this.loading = { rec: new LoadingRecording(), name, module: undefined!, flagNames: part.flagNames, plotsAtMs: performance.now() };
+    }
+    const l = this.loading!;
+    l.rec.append(part);
+    l.module = l.rec.module(0, fileName);
+    this.track = l.module.track;
+    if (first) {
+      this.moduleIndex = 0;
+      this.el.title.textContent = name;
+      this.el.module.hidden = true;
+      render(html`<option value=${l.rec.source}>${l.rec.source}</option>`, this.el.source);
+      render(html`<option value="">compare with…</option>`, this.el.compare);
+      this.compareTrack = undefined;
+      this.setLoadingControls(true);
+      this.player?.pause();
+      this.player = new Player(this.el.player, l.module.tS, (i) => this.showSample(i));
+    }
+    this.player!.extend(l.module.tS, false, l.rec.estimatedDurationS(0));
+    render(
+      html`<h2>Recording</h2><div class="readout-row"><span class="label">file</span><span>${name}</span></div>
+        <div class="muted" data-role="loading">Read ${(part.bytesRead / 1e6).toFixed(1)} of ${(part.bytesTotal / 1e6).toFixed(1)} MB:
+        ${l.rec.moduleCount} module${l.rec.moduleCount === 1 ? '' : 's'} so far; the first ${l.module.tS[l.module.tS.length - 1].toFixed(0)} s
+        play. The summary, the other sources, comparisons and export come when the whole file is read.</div>`,
+      this.el.summary,
+    );
+    if (first) {
+      this.drawPlots()
+        .then(() => {
+          if (!this.loading) return; // the whole file came first
+          if (this.visible) this.player!.play();
+          setHook('state', 'streaming');
+        })
+        .catch((err) => this.setStatus(`Could not draw the plots: ${(err as Error).message}`, true));
+    } else if (performance.now() - l.plotsAtMs > 1000 && !Number.isFinite(this.plots.visibleRange()[0])) {
+      l.plotsAtMs = performance.now();
+      void this.worker
+        .request('plot', this.plotRequest(-Infinity, Infinity))
+        .then((plot) => this.loading && this.plots.update(plot))
+        .catch(() => {}); // the file was read meanwhile: its plots come with it
+    }
+  }
+
+  /** While a file is read only its default source plays: no comparison, no export. */
+  private setLoadingControls(loading: boolean): void {
+    this.el.compare.disabled = this.el.exportButton.disabled = this.el.exportSto.disabled = loading;
+  }
+
+  private showModule(index: number, atS?: number): void {
     this.moduleIndex = index;
     const m = this.module;
     this.el.title.textContent = this.recording!.summary.name;
@@ -146,6 +213,8 @@ export class RecordingsView implements Tab {
     this.compareTrack = undefined;
     this.player?.pause();
     this.player = new Player(this.el.player, m.tS, (i) => this.showSample(i));
+    setHook('loadedS', 'all');
+    if (atS !== undefined) this.player.seek(atS); // where the part read first was playing
     this.drawPlots()
       .then(() => {
         if (this.visible) this.player!.play();
@@ -184,7 +253,7 @@ export class RecordingsView implements Tab {
   /** New plots for the whole recording (module, source or comparison changed). */
   private async drawPlots(): Promise<void> {
     const plot = await this.worker.request('plot', this.plotRequest(-Infinity, Infinity));
-    this.plots.show(plot, this.module.magUnit, this.recording!.flagNames);
+    this.plots.show(plot, this.module.magUnit, this.flagNames);
     if (plot.difference.length) {
       const n = plot.difference.length / 2;
       setElementHook(this.el.summary, 'meanDifferenceDeg', meanFinite(plot.difference.subarray(n)).toFixed(2));

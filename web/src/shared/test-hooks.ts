@@ -14,8 +14,11 @@ export interface PageHooks {
   // Recordings
   /** WASM package version, once the recordings worker loaded it. */
   wasmVersion: string;
-  /** The file being opened, playing, or refused. */
-  state: 'loading' | 'playing' | 'error';
+  /** The file being opened, its first part playing while the rest is read, all of it playing, or
+   * refused. */
+  state: 'loading' | 'streaming' | 'playing' | 'error';
+  /** How far the recording shown is loaded, s, or "all". */
+  loadedS: string;
   /** Sample index shown. */
   sample: number;
   /** Orientation source and comparison in the plots. */

@@ -41,7 +41,12 @@ export class WorkerClient<P extends Protocol<P>> {
     const worker = this.worker;
     const id = this.nextId++;
     return new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve: resolve as (value: unknown) => void, reject, onProgress: options.onProgress, onPart: options.onPart });
+      this.pending.set(id, {
+        resolve: resolve as (value: unknown) => void,
+        reject,
+        onProgress: options.onProgress,
+        onPart: options.onPart,
+      });
       const message = { id, type, body } as RequestMessage<P>;
       worker.postMessage(message, options.transfer ?? []);
     });
