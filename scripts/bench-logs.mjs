@@ -54,8 +54,10 @@ try {
         new PerformanceObserver((list) =>
           list.getEntries().forEach((e) => {
             longTasks.push(e.duration);
+            longAt.push(`${e.duration.toFixed(0)} ms at ${(e.startTime - start).toFixed(0)} ms`);
           }),
         ).observe({ type: 'longtask' });
+        const longAt = [];
         const start = performance.now();
         let firstMs;
         let frames = 0;
@@ -87,6 +89,7 @@ try {
                   state,
                   loadedS,
                   longest: Math.max(0, ...longTasks),
+                  longAt,
                   status: document.getElementById('status').textContent,
                 }),
               300,
@@ -140,6 +143,7 @@ try {
   console.log(`| frame rate while loading (first part playing) | ${loading.fps.toFixed(0)} fps | |`);
   console.log(`| frame rate while playing | ${playing.fps.toFixed(0)} fps | |`);
   console.log(`\n${loading.status}`);
+  if (loading.longAt.length) console.log(`Long tasks while loading (after the drop): ${loading.longAt.join(', ')}`);
 } finally {
   await app.close();
 }

@@ -62,17 +62,21 @@ async function open(
   const total = list.reduce((n, f) => n + f.file.size, 0);
   const source = fusion.filterNames()[0]; // the default filter
   let done = 0;
+  let tracksSent = 0; // modules whose default track the page has from the parts
   let rec: fusion.RecordingJs | undefined;
   for (const [index, f] of list.entries()) {
     let next: fusion.RecordingJs;
     const sent: number[] = [];
     let lastPartMs = -Infinity;
-    const onRead = (reader: fusion.RecordingReaderJs) => {
+    const onRead = async (reader: fusion.RecordingReaderJs, last: boolean) => {
       reading = reader;
       const now = performance.now();
-      if (index > 0 || reader.loadedModules === 0 || now - lastPartMs < PART_INTERVAL_MS) return;
+      // The last part completes the tracks on the page (the answer does not repeat them).
+      if (index > 0 || reader.loadedModules === 0 || (!last && now - lastPartMs < PART_INTERVAL_MS)) return;
       lastPartMs = now;
       sendPart(reader, source, sent, f.file.size, job);
+      // A file's bytes come faster than tasks: let the page's requests (the plots of this part) in.
+      await new Promise((resume) => setTimeout(resume, 0));
     };
     try {
       next = await readRecording(
@@ -90,6 +94,7 @@ async function open(
       reading = undefined;
     }
     next.setFileName(f.name);
+    if (index === 0) tracksSent = sent.length;
     done += f.file.size;
     if (rec) rec.absorb(next);
     else rec = next;
@@ -103,7 +108,7 @@ async function open(
     throw err;
   }
   // Modules fused while read keep their tracks; the others (CSV) are fused here.
-  const opened = RecordingSession.open(fusion, name, rec!, (i, n) => job.progress(`fusing module ${i + 1} of ${n}`, i / n));
+  const opened = RecordingSession.open(fusion, name, rec!, (i, n) => job.progress(`fusing module ${i + 1} of ${n}`, i / n), tracksSent);
   session = opened.session;
   const elapsedMs = performance.now() - start;
   job.transfer(...recordingBuffers(opened.recording));

@@ -1,15 +1,18 @@
 // A recording while the worker still reads it: the parts it sends (`LoadedPart`) appended to
-// arrays that grow by doubling (one copy of what came before per doubling, a part itself copied
-// once), so the page plays the first minutes at once and a part costs it about a millisecond.
+// arrays sized for the whole recording as estimated from the share of the file read (grown when
+// the estimate was short), so the page plays the first minutes at once and a part costs it about
+// a millisecond.
 import type { LoadedPart, ModuleData } from './recording-messages';
 
 class Growing<T extends Float64Array | Float32Array | Uint16Array> {
   private length = 0;
   constructor(private data: T) {}
 
-  append(more: T): void {
+  /** Append `more`; room for `expected` values in all is made at once (no doubling past it). */
+  append(more: T, expected: number): void {
     if (this.length + more.length > this.data.length) {
-      const bigger = new (this.data.constructor as new (n: number) => T)(Math.max(2 * this.data.length, this.length + more.length));
+      const room = Math.max(this.length + more.length, expected > this.data.length ? expected : 2 * this.data.length);
+      const bigger = new (this.data.constructor as new (n: number) => T)(room);
       bigger.set(this.data.subarray(0, this.length));
       this.data = bigger;
     }
@@ -52,10 +55,13 @@ export class LoadingRecording {
         flags: new Growing(new Uint16Array(0)),
       };
       const g = this.modules[k];
-      g.tS.append(m.tS);
-      g.quat.append(m.quatWxyz);
-      g.euler.append(m.eulerDeg);
-      g.flags.append(m.flags);
+      // The whole module's samples, estimated from the share of the file read (+ 5 %).
+      const n = g.tS.view.length + m.tS.length;
+      const expected = part.bytesRead > 0 ? Math.ceil((1.05 * n * part.bytesTotal) / part.bytesRead) : n;
+      g.tS.append(m.tS, expected);
+      g.quat.append(m.quatWxyz, 4 * expected);
+      g.euler.append(m.eulerDeg, 3 * expected);
+      g.flags.append(m.flags, expected);
     }
   }
 
@@ -74,7 +80,8 @@ export class LoadingRecording {
       tS,
       magUnit: m.magUnit,
       sources: [this.source],
-      track: { source: this.source, quatWxyz: m.quat.view, eulerDeg: m.euler.view, flags: m.flags.view },
+      trackInParts: true,
+      track: this.track(k),
       missingSamples: 0,
       restarts: 0,
       rateHz: tS.length > 1 ? (tS.length - 1) / (tS[tS.length - 1] - tS[0]) : Number.NaN,
@@ -84,6 +91,12 @@ export class LoadingRecording {
       beacons: 0,
       sessionId: -1,
     };
+  }
+
+  /** Module k's track as loaded (all of it once the last part is in). */
+  track(k: number): ModuleData['track'] {
+    const m = this.modules[k];
+    return { source: this.source, quatWxyz: m.quat.view, eulerDeg: m.euler.view, flags: m.flags.view };
   }
 
   /** The whole recording's length, s, estimated from the part read (module k). */

@@ -1,7 +1,7 @@
 // Plays a fused recording in real time (or faster/slower), driving a callback with the sample
 // index to show. Time comes from the recording's own timestamps, so any sampling rate works.
 // While the file is still read, it plays what is loaded: the time slider spans the whole
-// recording's estimated length and shades the part loaded; playing waits at the loaded end, and a
+// recording's estimated length, a bar beside it shows the part loaded; playing waits at the loaded end, and a
 // seek past it stops there with a note.
 import { html, nothing, render } from 'lit-html';
 import { live } from 'lit-html/directives/live.js';
@@ -88,18 +88,18 @@ export class Player {
   }
 
   private render(): void {
-    const loadedPercent = this.durationS > 0 ? ((100 * this.loadedS) / this.durationS).toFixed(1) : '0';
+    const loadedFraction = this.durationS > 0 ? this.loadedS / this.durationS : 0;
     render(
       html`
       <button data-role="play" type="button" @click=${() => (this.playing ? this.pause() : this.play())}>${this.playing ? 'Pause' : 'Play'}</button>
       <input data-role="time" type="range" min="0" step="0.01" aria-label="time" max=${String(this.durationS)} .value=${live(String(this.timeS))}
-        style=${this.complete ? '' : `background: linear-gradient(to right, var(--loaded, #9bc) ${loadedPercent}%, transparent ${loadedPercent}%)`}
         @input=${(e: Event) => this.seek(Number((e.target as HTMLInputElement).value))} />
       <span data-role="clock" class="mono">${this.timeS.toFixed(1)} / ${this.complete ? '' : '≈ '}${this.durationS.toFixed(1)} s</span>
       ${
         this.complete
           ? nothing
-          : html`<span data-role="loaded" class=${this.pastLoaded ? 'warning' : 'muted'}>${
+          : html`<progress data-role="loaded-bar" aria-label="loaded" max="1" .value=${loadedFraction}></progress>
+            <span data-role="loaded" class=${this.pastLoaded ? 'warning' : 'muted'}>${
               this.pastLoaded
                 ? `loaded up to ${this.loadedS.toFixed(1)} s: the rest is still being read`
                 : `loaded ${this.loadedS.toFixed(0)} s`

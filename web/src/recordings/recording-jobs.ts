@@ -20,12 +20,15 @@ export class RecordingSession {
 
   private constructor(private readonly rec: RecordingJs) {}
 
-  /** Wrap an opened recording and fuse every module with the default filter (the crate's first). */
+  /** Wrap an opened recording and fuse every module with the default filter (the crate's first);
+   * modules before `tracksSent` get no copy of it (the page has it from the parts it was sent,
+   * `ModuleData.trackInParts`). */
   static open(
     fusion: Fusion,
     name: string,
     rec: RecordingJs,
     onModule?: (i: number, n: number) => void,
+    tracksSent = 0,
   ): { session: RecordingSession; recording: OpenedRecording } {
     const session = new RecordingSession(rec);
     const modules: ModuleData[] = [];
@@ -40,7 +43,8 @@ export class RecordingSession {
         tS,
         magUnit: rec.magUnit(i),
         sources,
-        track: session.track(i, sources[0]),
+        track: i < tracksSent ? emptyTrack(sources[0]) : session.track(i, sources[0]),
+        trackInParts: i < tracksSent,
         missingSamples: rec.missingSamples(i),
         restarts: rec.restarts(i),
         rateHz: rec.rateHz(i),
@@ -127,6 +131,10 @@ export class RecordingSession {
   free(): void {
     this.rec.free();
   }
+}
+
+function emptyTrack(source: string): OrientationTrack {
+  return { source, quatWxyz: new Float32Array(), eulerDeg: new Float32Array(), flags: new Uint16Array() };
 }
 
 /** The plots of a time range from `envelope(channel)` (wasm `plot`): gyroscope in °/s. */

@@ -28,8 +28,10 @@ export interface ModuleData {
   magUnit: string;
   /** Sources this module can show: filters, plus "on-board" and "reference" when the file has them. */
   sources: string[];
-  /** The default filter's track. */
+  /** The default filter's track; empty when `trackInParts`. */
   track: OrientationTrack;
+  /** The track came in the parts sent while the file was read (`LoadedPart`), not repeated here. */
+  trackInParts: boolean;
   missingSamples: number;
   /** Times the module's clock started again during the file (a marked gap each). */
   restarts: number;

@@ -111,7 +111,12 @@ export class RecordingsView implements Tab {
         reply = await this.worker.request('open', { name, files: from.files, mappings: rememberedMappings() }, { onProgress });
       }
       if (reply.needsMapping) throw new Error(`${reply.needsMapping.fileName} needs a column mapping`);
-      const playedS = this.loading ? this.player?.currentS : undefined;
+      const loaded = this.loading as RecordingsView['loading']; // set by the parts meanwhile
+      for (const [k, m] of reply.recording.modules.entries()) {
+        if (!m.trackInParts) continue;
+        m.track = loaded!.rec.track(k); // sent in parts while the file was read
+        if (m.track.flags.length !== m.tS.length) throw new Error(`module ${k}: the parts read do not hold its track`);
+      }
       this.loading = undefined;
       this.recording = reply.recording;
       const mb = reply.bytesPerS / 1e6;
@@ -127,7 +132,8 @@ export class RecordingsView implements Tab {
       this.el.module.selectedIndex = 0;
       this.el.module.hidden = modules.length < 2;
       this.setLoadingControls(false);
-      this.showModule(0, playedS);
+      if (loaded) this.completeLoaded();
+      else this.showModule(0);
     } catch (err) {
       if (this.loading) this.player?.pause(); // a part was shown: it stays, the file did not open
       this.loading = undefined;
@@ -199,7 +205,28 @@ export class RecordingsView implements Tab {
     this.el.compare.disabled = this.el.exportButton.disabled = this.el.exportSto.disabled = loading;
   }
 
-  private showModule(index: number, atS?: number): void {
+  /** The whole file is read: module 0 goes on playing where it is, its plots updated in place
+   * (the summary, the other sources and the modules come now). */
+  private completeLoaded(): void {
+    const m = this.module;
+    render(summaryTemplate(this.recording!, 0), this.el.summary);
+    const option = (s: string) => html`<option value=${s}>${s}</option>`;
+    render(m.sources.map(option), this.el.source);
+    render(html`<option value="">compare with…</option>${m.sources.map(option)}`, this.el.compare);
+    this.el.source.value = m.track.source;
+    this.track = m.track;
+    this.player!.extend(m.tS, true);
+    this.worker
+      .request('plot', this.plotRequest(-Infinity, Infinity))
+      .then((plot) => {
+        if (plot.mag.length && !this.plots.shows('mag')) this.plots.show(plot, m.magUnit, this.flagNames);
+        else this.plots.update(plot);
+        setHook('state', 'playing');
+      })
+      .catch((err) => this.setStatus(`Could not draw the plots: ${(err as Error).message}`, true));
+  }
+
+  private showModule(index: number): void {
     this.moduleIndex = index;
     const m = this.module;
     this.el.title.textContent = this.recording!.summary.name;
@@ -214,7 +241,6 @@ export class RecordingsView implements Tab {
     this.player?.pause();
     this.player = new Player(this.el.player, m.tS, (i) => this.showSample(i));
     setHook('loadedS', 'all');
-    if (atS !== undefined) this.player.seek(atS); // where the part read first was playing
     this.drawPlots()
       .then(() => {
         if (this.visible) this.player!.play();

@@ -99,6 +99,11 @@ export class SensorPlots {
     if (x.min !== undefined && x.max !== undefined) setElementHook(this.container, 'axisS', `${x.min}:${x.max}`);
   }
 
+  /** A plot of this channel is shown. */
+  shows(key: Chart['key']): boolean {
+    return this.keys.includes(key);
+  }
+
   /** New envelopes for the range zoomed to (same plots, same sources). */
   update(data: PlotData): void {
     this.data = data;

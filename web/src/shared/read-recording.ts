@@ -12,10 +12,11 @@ type RecordingJs = WasmFusion.RecordingJs;
 type RecordingReaderJs = WasmFusion.RecordingReaderJs;
 
 /** Fuse a log's modules with `filter` as they are read (`RecordingReaderJs.fuseWhileReading`),
- * and show what was read: `onRead` is called after each piece of the stream with the reader. */
+ * and show what was read: `onRead` is called after each piece of the stream with the reader, and
+ * once more with `last` when everything is read (before the reader is finished). */
 export interface ReadWhileFusing {
   filter: string;
-  onRead: (reader: RecordingReaderJs) => void | Promise<void>;
+  onRead: (reader: RecordingReaderJs, last: boolean) => void | Promise<void>;
 }
 
 /** Bytes handed to WASM at a time: large files are never copied whole. */
@@ -54,13 +55,14 @@ export async function readRecording(
       if (done) break;
       for (let off = 0; off < value.length; off += CHUNK_BYTES) reader.push(value.subarray(off, off + CHUNK_BYTES));
       onBytes?.(reader.bytesRead);
-      await whileFusing?.onRead(reader);
+      await whileFusing?.onRead(reader, false);
       if (reader.done) {
         // Refused from its head, or the sample budget is spent: the rest of a huge file is not read.
         await source.cancel();
         break;
       }
     }
+    await whileFusing?.onRead(reader, true);
     const json = mappingFor ? reader.columnProposal() : undefined;
     if (json && mappingFor) {
       const proposal = JSON.parse(json) as ColumnProposal;
