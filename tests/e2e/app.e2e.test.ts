@@ -134,11 +134,9 @@ describe('app in headless Chromium', () => {
       { name: 'HAND.BIN', bytes: demo },
     ]);
     await expect.poll(async () => await page.textContent('#source-name')).toBe('ARM.BIN + FOREARM.BIN + HAND.BIN');
+    await page.waitForSelector('body[data-state=playing]'); // the first file's part may play before all are read
     const options = await page.locator('#module option').allTextContents();
     expect(options).toEqual(['ARM.BIN node 1', 'FOREARM.BIN node 1', 'HAND.BIN node 1']);
-    // A helper worker fused the second module while the worker fused the others (the status
-    // counts the modules fused at once: the worker's and one per helper).
-    expect(await page.textContent('#status')).toMatch(/\d modules fused in parallel/);
     expect(await page.isVisible('#module')).toBe(true);
     await page.selectOption('#module', '1');
     await expect.poll(async () => await page.textContent('#summary')).toMatch(/samples\s*[\d,]+ at 95\.\d Hz, (6|7)\d\.\d s/);

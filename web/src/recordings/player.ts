@@ -41,6 +41,7 @@ export class Player {
   }
 
   play(): void {
+    if (this.playing) return; // one frame loop
     this.playing = true;
     this.lastFrameMs = performance.now();
     this.render();

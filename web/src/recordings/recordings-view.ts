@@ -209,6 +209,7 @@ export class RecordingsView implements Tab {
    * (the summary, the other sources and the modules come now). */
   private completeLoaded(): void {
     const m = this.module;
+    this.el.title.textContent = this.recording!.summary.name;
     render(summaryTemplate(this.recording!, 0), this.el.summary);
     const option = (s: string) => html`<option value=${s}>${s}</option>`;
     render(m.sources.map(option), this.el.source);
@@ -221,6 +222,7 @@ export class RecordingsView implements Tab {
       .then((plot) => {
         if (plot.mag.length && !this.plots.shows('mag')) this.plots.show(plot, m.magUnit, this.flagNames);
         else this.plots.update(plot);
+        if (this.visible) this.player!.play(); // (a small file can be read before its first part played)
         setHook('state', 'playing');
       })
       .catch((err) => this.setStatus(`Could not draw the plots: ${(err as Error).message}`, true));
