@@ -124,9 +124,13 @@ impl SensorModels {
     }
 
     /// Convert the samples of `node` that `out` does not hold yet (a log read in chunks converts
-    /// each chunk's samples as they come; the result is `apply`'s, whatever the chunks).
+    /// each chunk's samples as they come; the result is `apply`'s, whatever the chunks). The
+    /// node's counts may start at sample `node.counts_from` (those before were converted and let
+    /// go: `NodeSamples::drop_counts`).
     pub fn apply_from(&self, node: &NodeSamples, out: &mut PhysicalSamples) {
         let (from, n) = (out.t_s.len(), node.len());
+        let c = node.counts_from;
+        debug_assert!(c <= from, "counts before sample {c} were let go");
         out.t_s.reserve(n - from);
         out.acc_m_s2.reserve(3 * (n - from));
         out.gyr_rad_s.reserve(3 * (n - from));
@@ -137,11 +141,12 @@ impl SensorModels {
         for i in from..n {
             // Device time is monotonic µs; an f64 second count keeps µs resolution for decades.
             out.t_s.push(node.t_us[i].wrapping_sub(t0) as f64 * 1e-6);
-            let acc_g = self.acc.apply(v(&node.acc_counts, i));
+            let k = i - c; // in the counts kept
+            let acc_g = self.acc.apply(v(&node.acc_counts, k));
             out.acc_m_s2.extend(acc_g.map(|x| (x * STANDARD_GRAVITY_M_S2) as f32));
-            out.gyr_rad_s.extend(self.gyr.apply(v(&node.gyr_counts, i)).map(|x| x as f32));
-            out.mag.extend(self.mag.apply(v(&node.mag_counts, i)).map(|x| x as f32));
-            let q = &node.onboard_wxyz[4 * i..4 * i + 4];
+            out.gyr_rad_s.extend(self.gyr.apply(v(&node.gyr_counts, k)).map(|x| x as f32));
+            out.mag.extend(self.mag.apply(v(&node.mag_counts, k)).map(|x| x as f32));
+            let q = &node.onboard_wxyz[4 * k..4 * k + 4];
             out.onboard_enu_wxyz.extend(onboard_nwu_to_enu([q[0], q[1], q[2], q[3]]));
         }
     }

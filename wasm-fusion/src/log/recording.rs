@@ -371,15 +371,19 @@ pub struct StreamedLog {
 impl StreamedLog {
     fn push(&mut self, chunk: &[u8]) {
         self.reader.push(chunk);
-        let log = self.reader.log_so_far();
+        let log = self.reader.log_so_far_mut();
         let Some(info) = log.device_info else { return };
         if log.sample_count() == 0 {
             return; // the calibration frame follows DEVICE_INFO: convert from the first sample on
         }
-        let (models, _, _) = self
+        let (models, _, cal) = self
             .models
             .get_or_insert_with(|| (SensorModels::new(&info, log.calibration.as_ref()), info, log.calibration));
-        for node in log.nodes.iter().filter(|n| !n.is_empty()) {
+        // With the header's CALIBRATION in (the first one counts), the models are final: the
+        // counts converted are let go. Without it they are kept, to be converted again at the end
+        // with a CALIBRATION that comes later.
+        let final_models = cal.is_some();
+        for node in log.nodes.iter_mut().filter(|n| !n.is_empty()) {
             let i = match self.converted.iter().position(|(id, _)| *id == node.node_id) {
                 Some(i) => i,
                 None => {
@@ -389,6 +393,9 @@ impl StreamedLog {
                 }
             };
             models.apply_from(node, &mut self.converted[i].1);
+            if final_models {
+                node.drop_counts();
+            }
         }
     }
 

@@ -25,6 +25,9 @@ pub struct NodeSamples {
     pub onboard_wxyz: Vec<f32>,
     /// SAMPLE flags (docs/protocol.md).
     pub flags: Vec<u16>,
+    /// The counts, temperatures, on-board orientations and flags above start at this sample: a
+    /// log converted while it is read lets go of those it converted (`drop_counts`); `t_us` is whole.
+    pub counts_from: usize,
     /// Time-sync pairs the module logged or answered (docs/protocol.md, "Time sync"): host µs,
     /// device µs (on the same axis as `t_us`, restarts included).
     pub time_sync: Vec<(u64, u64)>,
@@ -59,6 +62,17 @@ impl NodeSamples {
 
     pub fn is_empty(&self) -> bool {
         self.t_us.is_empty()
+    }
+
+    /// Let go of the counts (and temperatures, on-board orientations, flags) of every sample so far:
+    /// they were converted to physical units (`SensorModels::apply_from`).
+    pub fn drop_counts(&mut self) {
+        self.counts_from = self.len();
+        for v in [&mut self.acc_counts, &mut self.gyr_counts, &mut self.mag_counts, &mut self.temp_cdeg] {
+            v.clear();
+        }
+        self.onboard_wxyz.clear();
+        self.flags.clear();
     }
 
     /// Follow the module's frame counter (SAMPLE and STATUS frames share it).
@@ -237,6 +251,11 @@ impl LogReader {
     /// is shown as it comes.
     pub fn log_so_far(&self) -> &LogFile {
         &self.log
+    }
+
+    /// The same, to let go of what was converted (`NodeSamples::drop_counts`).
+    pub fn log_so_far_mut(&mut self) -> &mut LogFile {
+        &mut self.log
     }
 
     /// Bytes pushed so far.

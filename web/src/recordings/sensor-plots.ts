@@ -27,6 +27,8 @@ export class SensorPlots {
   private plots: uPlot[] = [];
   private keys: Chart['key'][] = [];
   private cursorS = 0;
+  /** The canvas column the cursor was drawn at (NaN: draw it again). */
+  private cursorColumn = Number.NaN;
   private data?: PlotData;
   private bands: Band[] = [];
   /** Per plot, `data.flags` aligned with its points (a 0 at each inserted gap point). */
@@ -46,6 +48,7 @@ export class SensorPlots {
 
   /** Build the plots for a module's data. */
   show(data: PlotData, magUnit: string, flagNames: string[]): void {
+    this.cursorColumn = Number.NaN;
     for (const p of this.plots) p.destroy();
     this.plots = [];
     this.data = data;
@@ -106,6 +109,7 @@ export class SensorPlots {
 
   /** New envelopes for the range zoomed to (same plots, same sources). */
   update(data: PlotData): void {
+    this.cursorColumn = Number.NaN;
     this.data = data;
     this.zooming = true;
     this.plots.forEach((p, k) => {
@@ -119,9 +123,14 @@ export class SensorPlots {
     return this.data ? [this.data.fromS, this.data.toS] : [-Infinity, Infinity];
   }
 
-  /** Move the time cursor (s) without recomputing the plots. */
+  /** Move the time cursor (s) without recomputing the plots; they are redrawn only when it moves
+   * to another canvas column (an hour over a plot's width moves it a column every few seconds, and
+   * four redrawn plots cost a frame tens of ms on a busy machine). */
   setCursor(timeS: number): void {
     this.cursorS = timeS;
+    const column = this.plots.length ? Math.round(this.plots[0].valToPos(timeS, 'x', true)) : Number.NaN;
+    if (column === this.cursorColumn) return;
+    this.cursorColumn = column;
     for (const p of this.plots) p.redraw(false, false);
   }
 
