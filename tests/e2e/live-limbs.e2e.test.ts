@@ -10,7 +10,15 @@ import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { runTool } from '../../scripts/run-tool.mjs';
 import { type App, type DeviceBridge, imageDifference, openApp, SCREENSHOT_DIR, startPacedStream } from './harness.mjs';
-import { alignLiveArm, rockAmplitudeDeg as amplitudeDeg, readoutExtremes, rock, startArmModules } from './live-arm.mjs';
+import {
+  alignLiveArm,
+  rockAmplitudeDeg as amplitudeDeg,
+  poseArm,
+  readoutAngles,
+  readoutExtremes,
+  rock,
+  startArmModules,
+} from './live-arm.mjs';
 
 type Angles = Record<string, number>;
 
@@ -33,6 +41,8 @@ describe('live limb from three QEMU modules', () => {
 
   it('aligns the arm from a still reference pose and follows the elbow as the forearm flexes', async () => {
     const { page } = app;
+    // Still in the arm poses first: a retry comes after the forearm rocked.
+    await poseArm(bridges);
     await alignLiveArm(page, bridges);
     expect(await page.textContent('#limb-status')).toContain('Aligned from the still pose');
     await expect.poll(async () => Number(await page.getAttribute('body', 'data-limb-live-poses')), { timeout: 10_000 }).toBeGreaterThan(30);
@@ -67,6 +77,11 @@ describe('live limb from three QEMU modules', () => {
     ]) {
       expect(moving[name], name).toBeLessThan(2);
     }
+    // The moving view is taken near a turning point of the rocking (the forearm passes through its
+    // reference pose twice a period, where it looks as it did in the still view).
+    await expect
+      .poll(async () => Math.abs((await readoutAngles(page))['elbow flexion'] ?? 0), { timeout: 5000, interval: 20 })
+      .toBeGreaterThan(0.7 * amp);
     const movingShot = await views.screenshot({ path: join(SCREENSHOT_DIR, 'live-limbs-moving.png') });
     expect(await imageDifference(page, stillShot, movingShot)).toBeGreaterThan(0.2);
     expect(await page.locator('#limb-plot .uplot').count()).toBe(1);

@@ -7,6 +7,7 @@ export default defineConfig({
     include: ['tests/e2e/**/*.e2e.test.ts'],
     // Fails any test during which the page broke its security policy (CSP, other origins).
     setupFiles: ['tests/e2e/policy-guard.ts'],
+    globalSetup: ['tests/e2e/global-setup.ts'],
     environment: 'node',
     testTimeout: 120_000,
     hookTimeout: 120_000,
