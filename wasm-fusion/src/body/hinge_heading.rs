@@ -25,6 +25,7 @@
 
 use nalgebra::Vector3;
 
+use super::centred_window::centred_windows;
 use crate::orientation::Orientation;
 
 /// Settings of the heading estimate.
@@ -69,19 +70,11 @@ pub fn heading_offsets(
         let (s, c) = constraint_terms(&proximal[i], j_p, &distal[i], j_d);
         cum[i + 1] = (cum[i].0 + s, cum[i].1 + c);
     }
-    let half = 0.5 * settings.window_s;
     let mut delta = vec![f64::NAN; n];
     let mut rating = vec![0.0; n];
-    let (mut lo, mut hi) = (0, 0);
-    for i in 0..n {
-        while t_s[lo] < t_s[i] - half {
-            lo += 1;
-        }
-        while hi < n && t_s[hi] <= t_s[i] + half {
-            hi += 1;
-        }
-        let (s, c) = (cum[hi].0 - cum[lo].0, cum[hi].1 - cum[lo].1);
-        rating[i] = s.hypot(c) / (hi - lo) as f64;
+    for (i, w) in centred_windows(&t_s[..n], 0.5 * settings.window_s) {
+        let (s, c) = (cum[w.end].0 - cum[w.start].0, cum[w.end].1 - cum[w.start].1);
+        rating[i] = s.hypot(c) / w.len() as f64;
         if rating[i] >= settings.min_rating {
             delta[i] = s.atan2(c);
         }

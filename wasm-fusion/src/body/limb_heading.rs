@@ -36,6 +36,7 @@
 
 use nalgebra::Vector3;
 
+use super::centred_window::centred_windows;
 use super::hinge_heading::{heading_offsets, wrap_pi, HingeHeadingSettings, OnlineHingeHeading};
 use super::joint_axis::{identify_hinge_axes, HingeAxes};
 use super::limb_session::LimbSession;
@@ -802,22 +803,12 @@ fn movement_start(t_s: &[f64], tracks: [&[Orientation]; 3], modules: &[ModuleInp
         cum
     };
     let (c1, c2) = (rate_sq(1), rate_sq(2));
-    let half = 0.5 * MOVING_WINDOW_S;
-    let (mut lo, mut hi) = (0, 0);
-    for i in 0..n {
-        while t_s[lo] < t_s[i] - half {
-            lo += 1;
-        }
-        while hi < n && t_s[hi] <= t_s[i] + half {
-            hi += 1;
-        }
-        let m = (hi - lo).max(1) as f64;
-        let moving = |c: &[f64]| ((c[hi] - c[lo]) / m).sqrt() >= MOVING_RATE_RAD_S;
-        if i >= from && moving(&c1) && moving(&c2) {
-            return Some(i);
-        }
-    }
-    None
+    centred_windows(t_s, 0.5 * MOVING_WINDOW_S)
+        .find(|(i, w)| {
+            let moving = |c: &[f64]| ((c[w.end] - c[w.start]) / w.len() as f64).sqrt() >= MOVING_RATE_RAD_S;
+            *i >= from && moving(&c1) && moving(&c2)
+        })
+        .map(|(i, _)| i)
 }
 
 /// The distal module's offset (turn about the vertical onto the proximal module's corrected

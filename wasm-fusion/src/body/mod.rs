@@ -30,6 +30,7 @@ pub mod bilateral_gait;
 pub mod bvh_export;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod c3d_export;
+mod centred_window;
 pub mod displacement_steps;
 pub mod flexion_windows;
 pub mod foot_pitch;

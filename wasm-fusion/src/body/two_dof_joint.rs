@@ -29,6 +29,7 @@
 
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
+use super::centred_window::centred_windows;
 use super::hinge_heading::wrap_pi;
 use crate::orientation::Orientation;
 
@@ -187,21 +188,13 @@ pub fn two_dof_offsets(
         cum_m[i + 1] = cum_m[i] + m;
         cum_w[i + 1] = cum_w[i] + horizontal_weight(&proximal.0[i], &axes.proximal, &distal.0[i], &axes.distal);
     }
-    let half = 0.5 * window_s;
     let mut rating = vec![0.0; n];
     let mut window = vec![Matrix3::zeros(); n];
     let mut samples = vec![0usize; n];
-    let (mut lo, mut hi) = (0, 0);
-    for i in 0..n {
-        while t_s[lo] < t_s[i] - half {
-            lo += 1;
-        }
-        while hi < n && t_s[hi] <= t_s[i] + half {
-            hi += 1;
-        }
-        rating[i] = (cum_w[hi] - cum_w[lo]) / (hi - lo) as f64;
-        window[i] = cum_m[hi] - cum_m[lo];
-        samples[i] = hi - lo;
+    for (i, w) in centred_windows(&t_s[..n], 0.5 * window_s) {
+        rating[i] = (cum_w[w.end] - cum_w[w.start]) / w.len() as f64;
+        window[i] = cum_m[w.end] - cum_m[w.start];
+        samples[i] = w.len();
     }
     // Each window's global minimum and how distinct it is. A movement in one plane (the
     // shoulder or the elbow flexing alone) leaves the mirrored offset as good: there the branch
