@@ -98,8 +98,8 @@ describe('web/src layout', () => {
   });
 
   it('keeps the DOM out of the workers', () => {
-    // recordings (with its fusion helper), live, calibration, limbs
-    expect(workers.length).toBe(5);
+    // recordings, live, calibration, limbs
+    expect(workers.length).toBe(4);
     expect([...closure(workers)].filter(usesDom)).toEqual([]);
   });
 
