@@ -163,7 +163,11 @@ fn main() {
         return;
     }
     if args.first().map(String::as_str) == Some("--indoor-ankle") {
-        ankle_breakdown_table();
+        distal_breakdown_table(Limb::Lower);
+        return;
+    }
+    if args.first().map(String::as_str) == Some("--indoor-wrist") {
+        distal_breakdown_table(Limb::Upper);
         return;
     }
     if args.first().map(String::as_str) == Some("--indoor") {
@@ -185,37 +189,56 @@ fn seed_base() -> u64 {
         .unwrap_or(700)
 }
 
-/// `--indoor-ankle [--seed-base N] [--soft-tissue DEG] [--hinge]`: the lower-limb sessions of
-/// the indoor table, the ankle's error taken apart by source (`testkit::distal_joint_breakdown`);
-/// with another soft-tissue amplitude (3° in the sessions) to see what it does; `--hinge`: the
-/// ankle kept a hinge (`two_dof_distal_below_hinge_share` 0), to compare the two models.
-fn ankle_breakdown_table() {
+/// `--indoor-ankle|--indoor-wrist [--seed-base N] [--soft-tissue DEG] [--hinge|--two-dof]`: the
+/// lower-limb (upper-limb) sessions of the indoor table, the ankle's (wrist's) error taken apart
+/// by source (`testkit::distal_joint_breakdown`); with another soft-tissue amplitude (3° in the
+/// sessions) to see what it does; `--hinge`: the distal joint kept a hinge, `--two-dof`: a 2-DoF
+/// joint wherever its fit holds (`two_dof_distal_below_hinge_share` 0 or above 1), to compare
+/// the two models.
+fn distal_breakdown_table(limb: Limb) {
     let seed_base = seed_base();
     let rest: Vec<String> = std::env::args().skip(2).collect();
     let soft_tissue_deg = rest
         .iter()
         .position(|a| a == "--soft-tissue")
         .map(|i| rest.get(i + 1).and_then(|v| v.parse::<f64>().ok()).expect("--soft-tissue needs degrees"));
-    println!("## The ankle's error by source (indoor sessions of `--indoor`, seeds {seed_base}–{})\n", seed_base + 3);
-    println!("Angles: dorsiflexion, inversion, rotation, RMS °. Stages: the true sensor orientations through the true mountings (soft tissue alone); through the mountings found (+ alignment); the estimated orientations with the true relative heading (+ fusion tilt); as analysed (full). Heading: the foot module's heading against the shank's, error RMS ° (whole, first / last minute). Axes: ° from the truth (flexion axis in the shank; foot frame's z; 2-DoF second axis). Slopes: the rotation error on the true dorsiflexion, inversion, rotation.\n");
-    println!("| side | rate Hz | fusion | model | soft tissue | + alignment | + fusion tilt | full | full mean | heading RMS (first / last) | axes | yaw of foot z, 2-DoF axis, hinge axis | foot mounting error x y z | rotation-error slopes |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let (joint, angles, proximal, distal) = match limb {
+        Limb::Lower => ("ankle", "dorsiflexion, inversion, rotation", "shank", "foot"),
+        Limb::Upper => ("wrist", "flexion, ulnar deviation, rotation", "forearm", "hand"),
+    };
+    println!("## The {joint}'s error by source (indoor sessions of `--indoor`, seeds {seed_base}–{})\n", seed_base + 3);
+    println!("Angles: {angles}, RMS °. Stages: the true sensor orientations through the true mountings (soft tissue alone); through the mountings found (+ alignment); the estimated orientations with the true relative heading (+ fusion tilt); as analysed (full). Heading: the {distal} module's heading against the {proximal}'s, error RMS ° (whole, first / last minute). Axes: ° from the truth (flexion axis in the {proximal}; {distal} frame's z; 2-DoF second axis). Slopes: the rotation error on the true three angles.\n");
+    println!("| side | rate Hz | fusion | model | axis share | soft tissue | + alignment | + fusion tilt | full | full mean | heading RMS (first / last) | axes | yaw of {distal} z, 2-DoF axis, hinge axis | {distal} mounting error x y z | rotation-error slopes |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let f3 = |v: [f64; 3]| v.map(|x| format!("{x:.2}")).join(" ");
-    for (k, side, rate) in [(0, Side::Right, 100.0), (2, Side::Left, 50.0)] {
-        let mut s = LimbSimSettings::indoor_session(Limb::Lower, side, rate, seed_base + k);
+    // The sessions of `indoor_table` for this limb (the same seeds).
+    let sessions = match limb {
+        Limb::Lower => [(0, Side::Right, 100.0), (2, Side::Left, 50.0)],
+        Limb::Upper => [(1, Side::Right, 100.0), (3, Side::Left, 200.0)],
+    };
+    let gate = if rest.iter().any(|a| a == "--hinge") {
+        Some(0.0)
+    } else if rest.iter().any(|a| a == "--two-dof") {
+        Some(f64::INFINITY)
+    } else {
+        None
+    };
+    for (k, side, rate) in sessions {
+        let mut s = LimbSimSettings::indoor_session(limb, side, rate, seed_base + k);
         if let Some(deg) = soft_tissue_deg {
             s.soft_tissue_deg = deg;
         }
         for (label, filter) in [("9D, turning field", "robust"), ("6D", "robust_imu")] {
-            let heading = if rest.iter().any(|a| a == "--hinge") {
-                LimbHeadingSettings { two_dof_distal_below_hinge_share: 0.0, ..LimbHeadingSettings::default() }
-            } else {
-                LimbHeadingSettings::default()
+            let defaults = LimbHeadingSettings::default();
+            let heading = LimbHeadingSettings {
+                two_dof_distal_below_hinge_share: gate.unwrap_or(defaults.two_dof_distal_below_hinge_share),
+                ..defaults
             };
             match distal_joint_breakdown(&s, filter, heading) {
                 Ok(b) => println!(
-                    "| {side:?} | {rate} | {label} | {} | {} | {} | {} | {} | {} | {:.2} ({:.2} / {:.2}) | {:.1} {:.1} {} | {} | {} | {} |",
+                    "| {side:?} | {rate} | {label} | {} | {} | {} | {} | {} | {} | {} | {:.2} ({:.2} / {:.2}) | {:.1} {:.1} {} | {} | {} | {} |",
                     b.model,
+                    b.axis_share.map_or("–".into(), |h| format!("{h:.2}")),
                     f3(b.soft_tissue_rms_deg),
                     f3(b.alignment_rms_deg),
                     f3(b.heading_ideal_rms_deg),
@@ -231,7 +254,7 @@ fn ankle_breakdown_table() {
                     f3(b.mounting_error_deg),
                     f3(b.rotation_error_slopes)
                 ),
-                Err(e) => println!("| {side:?} | {rate} | {label} | error: {e} | | | | | | | | |"),
+                Err(e) => println!("| {side:?} | {rate} | {label} | error: {e} | | | | | | | | | | |"),
             }
         }
     }

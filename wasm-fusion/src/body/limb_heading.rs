@@ -10,8 +10,9 @@
 //!    hinge model stays where that fit fails (`LimbHeadingSettings::two_dof` off, too little
 //!    movement). The ankle (wrist) likewise, its second axis the inversion (deviation) axis
 //!    fixed in the foot (hand), where its hinge explains less than 80 % of the relative
-//!    rotation and the 2-DoF model at least `min_axis_share`; its segment frame stays the
-//!    hinge's.
+//!    rotation and the 2-DoF model at least `min_axis_share`. Either way its segment frame is
+//!    the shank's (forearm's) carried over from the reference pose, and its heading before the
+//!    movement carried back from the movement by the gyroscopes.
 //! 2. **Relative heading** (`hinge_heading`, Laidig et al. 2017): the turn about the vertical
 //!    taking the shank module's earth frame onto the thigh module's, and the foot's onto the
 //!    shank's, per sample. Applied to the modules' orientations, all three share the thigh
@@ -80,9 +81,12 @@ pub struct LimbHeadingSettings {
     /// The ankle (wrist) becomes a 2-DoF joint only where its hinge axis explains less than
     /// this share of the relative rotation (0–1; 0: never, above 1: whenever the 2-DoF fit
     /// holds). Where the hinge nearly holds, its heading is the better one: the 2-DoF fit's
-    /// extra axis then mostly absorbs soft tissue and the unmodelled axial turn (on the
-    /// simulated wrist, hinge share 0.89, every wrist angle came out 0.2–0.6° worse with the
-    /// 2-DoF model on both seed sets; on the ankle, share 0.72–0.74, its rotation 1–2° better).
+    /// extra axis then mostly absorbs soft tissue and the unmodelled axial turn. Re-measured with
+    /// the carried-over frame and heading on both models (`npm run bench:body -- --indoor-wrist
+    /// --two-dof`, `--indoor-ankle --hinge`): the simulated wrist, hinge share 0.87–0.89, came
+    /// out better as a hinge in 6 of 8 sessions (RMS over its three angles, up to 0.5°; the two
+    /// others 0.06° behind), the ankle, 0.72–0.75, better as a 2-DoF joint in 7 of 8 (up to
+    /// 1.2°; the other 0.01° behind); any gate from 0.76 to 0.87 splits them so on both seed sets.
     pub two_dof_distal_below_hinge_share: f64,
 }
 
@@ -378,29 +382,65 @@ impl ConstrainedLimb {
             session.alignments[1] = align_static(&ref1, &body);
         }
 
-        // Joint 2: the proximal sign follows the middle segment's z axis; the distal one by range.
+        // Joint 2, a hinge or a 2-DoF joint (below). Two things are the same for both models:
+        // * **Segment frame**: the distal segment's is the middle segment's carried over by the
+        //   two modules' relative orientation in the reference pose (all angles are 0 there, so
+        //   the two frames coincide), not built on a fitted axis: the axes come from the whole
+        //   movement and, for a joint with a rotation its model lacks, describe its mean posture
+        //   there, not the reference pose's. The hinge fit's distal axis sat 5–7° about the
+        //   foot's long axis from the foot's z on the simulated ankle (its mean rotation and
+        //   inversion over the movement, −6° and −7°; soft tissue and gyroscope bias off as
+        //   well), 2–6° about the hand's on the wrist (its mean deviation −5°): a frame on it
+        //   turned every flexion of a tilted shank partly into inversion (5–9° RMS with the true
+        //   relative heading), and read the wrist's rotation off by that much all session
+        //   (`npm run bench:body -- --indoor-ankle`, `--indoor-wrist`).
+        // * **Relative heading before the movement** (the reference pose, lone flexions): carried
+        //   back from the first window wholly inside the movement by the two gyroscopes
+        //   (`movement_start`, `carry_back`): there the constraint rests on the movement's axes
+        //   in another posture.
         let shank_z = session.alignments[1].segment_to_sensor * Vector3::z();
         let base2: Vec<f64> = offsets[1].clone();
         let mut q2 = corrected(2, &base2);
         let mut ref2 = mean_at_reference(&q2);
         offsets[2] = base2.clone();
+        let a1 = session.alignments[1];
+        let carried_frame = |r2: &Orientation| SegmentAlignment {
+            segment_to_sensor: r2.inverse() * a1.earth_correction.inverse() * body,
+            earth_correction: a1.earth_correction,
+        };
+        // A constraint's offset δ₂ (between the raw frames of modules 1 and 2; module 1's own
+        // offset adds) with the samples before the movement carried back.
+        let carried_back = |delta: &[f64]| -> Vec<f64> {
+            let first_pass: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d).collect();
+            let tracks = [&q0[..], &q1[..], &corrected(2, &first_pass)[..]];
+            let mut delta = delta.to_vec();
+            if let Some(start) = movement_start(t_s, tracks, &modules, reference.end) {
+                let held = t_s.partition_point(|&t| t < t_s[start] + 0.5 * settings.heading.window_s).min(n - 1);
+                let carried =
+                    carry_back(t_s, &q1, (&modules[1], &modules[2]), first_pass[held], held, reference.clone());
+                for (i, off) in carried.iter().enumerate() {
+                    delta[i] = wrap_pi(off - base2[i]);
+                }
+            }
+            delta
+        };
+        // The hinge: the proximal sign follows the middle segment's z axis; the distal one (the
+        // offset's flip by π) by range.
         if let (Some(axes), Some((delta, _))) = (raw_axes[2], &raw_delta[2]) {
             let g = if axes.proximal.dot(&shank_z) < 0.0 { -1.0 } else { 1.0 };
             let mut choices = Vec::new();
             for r in [1.0, -1.0] {
-                // δ₂ is between the raw frames of modules 1 and 2; module 1's own offset adds.
                 // The pair (g·j_p, g·r·j_d) turns the constraint's terms by r only.
                 let flip = if r < 0.0 { std::f64::consts::PI } else { 0.0 };
-                let off: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d + flip).collect();
+                let flipped: Vec<f64> = delta.iter().map(|d| d + flip).collect();
+                let off: Vec<f64> = carried_back(&flipped).iter().zip(&base2).map(|(d, b)| b + d).collect();
                 let q = corrected(2, &off);
                 let r2 = mean_at_reference(&q);
-                let zd = axes.distal * g * r;
-                let Some(a2) = align_with_signed_axis(&r2, &body, &zd) else { continue };
-                let a1 = session.alignments[1];
+                let a2 = carried_frame(&r2);
                 let share = in_range_share(limb, chain.side, 2, &scored, |i| {
                     [a1.segment_to_body(&body, &q1[i]), a2.segment_to_body(&body, &q[i])]
                 });
-                choices.push((share, axes.proximal * g, zd, off, q, r2, a2));
+                choices.push((share, axes.proximal * g, axes.distal * g * r, off, q, r2, a2));
             }
             choices.sort_by(|a, b| b.0.total_cmp(&a.0));
             if let Some(best) = choices.first() {
@@ -420,34 +460,14 @@ impl ConstrainedLimb {
                 ref2 = best.5;
             }
         }
-        // Joint 2 as a 2-DoF joint where its fit holds: the heading from the 2-DoF constraints
-        // (unique: no flip by π is open). The distal segment's frame is the middle segment's
-        // carried over by the two modules' relative orientation in the reference pose (all
-        // angles are 0 there, so the two frames coincide), not built on a fitted axis: the
-        // axes come from the whole movement and, for a joint with a third rotation the model
-        // lacks, describe its mean posture there, not the reference pose's. The hinge fit's
-        // distal axis sat 5–7° about the foot's long axis from the foot's z on the simulated
-        // ankle (its mean rotation and inversion over the movement, −6° and −7°; soft tissue and
-        // gyroscope bias off as well), and a frame on it turned every flexion of a tilted shank
-        // partly into inversion (5–9° RMS with the true relative heading;
-        // `npm run bench:body -- --indoor-ankle`). The second axis is reported pointing
-        // anterior in the reference pose. The axis quality (the share of the relative rotation
-        // in the plane of the two axes) must reach `min_axis_share`, else the hinge stays.
-        if let (Some(hinge), Some((two, (mut delta, rating)))) = (axes_in_force[2], two_dof_fit[2].take()) {
+        // Joint 2 as a 2-DoF joint where its fit holds (see `two_dof_distal_below_hinge_share`):
+        // the heading from the 2-DoF constraints (unique: no flip by π is open). The second axis
+        // is reported pointing anterior in the reference pose. The axis quality (the share of
+        // the relative rotation in the plane of the two axes) must reach `min_axis_share`, else
+        // the hinge stays.
+        if let (Some(hinge), Some((two, (delta, rating)))) = (axes_in_force[2], two_dof_fit[2].take()) {
             let zp = two.proximal * if two.proximal.dot(&hinge.proximal) < 0.0 { -1.0 } else { 1.0 };
-            // The relative heading before the movement (the reference pose, lone flexions)
-            // carried back from the first window wholly inside it by the two gyroscopes (see
-            // `movement_start`, `carry_back`).
-            let first_pass: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d).collect();
-            let tracks = [&q0[..], &q1[..], &corrected(2, &first_pass)[..]];
-            if let Some(start) = movement_start(t_s, tracks, &modules, reference.end) {
-                let held = t_s.partition_point(|&t| t < t_s[start] + 0.5 * settings.heading.window_s).min(n - 1);
-                let carried =
-                    carry_back(t_s, &q1, (&modules[1], &modules[2]), first_pass[held], held, reference.clone());
-                for (i, off) in carried.iter().enumerate() {
-                    delta[i] = wrap_pi(off - base2[i]);
-                }
-            }
+            let delta = carried_back(&delta);
             let off: Vec<f64> = delta.iter().zip(&base2).map(|(d, b)| b + d).collect();
             let q = corrected(2, &off);
             let r2 = mean_at_reference(&q);
@@ -456,41 +476,35 @@ impl ConstrainedLimb {
             let right = r2.inverse() * (ref1 * zp);
             let anterior = (r2.inverse() * Vector3::z()).cross(&right);
             let xd = two.distal * if two.distal.dot(&anterior) < 0.0 { -1.0 } else { 1.0 };
-            {
-                let a1 = session.alignments[1];
-                let a2 = SegmentAlignment {
-                    segment_to_sensor: r2.inverse() * a1.earth_correction.inverse() * body,
-                    earth_correction: a1.earth_correction,
-                };
-                let segs = |i: usize| [a1.segment_to_body(&body, &q1[i]), a2.segment_to_body(&body, &q[i])];
-                let candidate = JointAxes {
-                    axes: hinge.axes,
-                    proximal: zp,
-                    distal: xd,
-                    in_range_share: in_range_share(limb, chain.side, 2, &scored, segs),
-                    next_best_share: 0.0,
-                    direction_from_flexion: false,
-                    two_dof: Some(two),
-                };
-                let w = index_range(t_s, after_reference);
-                let quality = axis_share(&q1, &q, &modules, 2, w.clone(), &candidate);
-                let hinge_share = axis_share(&q1, &q2, &modules, 2, w, &hinge);
-                if hinge_share >= settings.two_dof_distal_below_hinge_share {
-                    // The hinge holds: it stays (see `two_dof_distal_below_hinge_share`).
-                } else if quality >= settings.min_axis_share {
-                    axes_in_force[2] = Some(candidate);
-                    session.alignments[2] = a2;
-                    offsets[2] = off;
-                    q2 = q;
-                    ref2 = r2;
-                    raw_delta[2] = Some((delta, rating));
-                } else {
-                    warnings.push(format!(
-                        "{}: the 2-DoF model explains only {:.0} % of the relative rotation: the hinge constraint stays",
-                        joint_names[2],
-                        100.0 * quality
-                    ));
-                }
+            let a2 = carried_frame(&r2);
+            let segs = |i: usize| [a1.segment_to_body(&body, &q1[i]), a2.segment_to_body(&body, &q[i])];
+            let candidate = JointAxes {
+                axes: hinge.axes,
+                proximal: zp,
+                distal: xd,
+                in_range_share: in_range_share(limb, chain.side, 2, &scored, segs),
+                next_best_share: 0.0,
+                direction_from_flexion: false,
+                two_dof: Some(two),
+            };
+            let w = index_range(t_s, after_reference);
+            let quality = axis_share(&q1, &q, &modules, 2, w.clone(), &candidate);
+            let hinge_share = axis_share(&q1, &q2, &modules, 2, w, &hinge);
+            if hinge_share >= settings.two_dof_distal_below_hinge_share {
+                // The hinge holds: it stays (see `two_dof_distal_below_hinge_share`).
+            } else if quality >= settings.min_axis_share {
+                axes_in_force[2] = Some(candidate);
+                session.alignments[2] = a2;
+                offsets[2] = off;
+                q2 = q;
+                ref2 = r2;
+                raw_delta[2] = Some((delta, rating));
+            } else {
+                warnings.push(format!(
+                    "{}: the 2-DoF model explains only {:.0} % of the relative rotation: the hinge constraint stays",
+                    joint_names[2],
+                    100.0 * quality
+                ));
             }
         }
         if axes_in_force[2].is_none() {

@@ -1,5 +1,5 @@
 //! Where the distal joint's (ankle's, wrist's) angle error comes from, on a simulated session
-//! (test support for `npm run bench:body -- --indoor-ankle`): the constrained limb's error
+//! (test support for `npm run bench:body -- --indoor-ankle`, `--indoor-wrist`): the constrained limb's error
 //! taken apart by swapping estimated parts for the simulator's truth one at a time.
 //!
 //! * **soft tissue alone**: the true sensor orientations through the true mountings (the
@@ -29,6 +29,8 @@ use crate::orientation::Orientation;
 pub struct DistalJointBreakdown {
     /// "2-DoF" or "hinge".
     pub model: &'static str,
+    /// Share of the relative rotation the model in force explains (`JointHeading::axis_share`).
+    pub axis_share: Option<f64>,
     /// RMS error of the joint's three angles (flexion, 2nd, 3rd), degrees, per stage.
     pub soft_tissue_rms_deg: [f64; 3],
     pub alignment_rms_deg: [f64; 3],
@@ -216,6 +218,7 @@ fn breakdown(
     let mounting_error_deg = [m_err.x.to_degrees(), m_err.y.to_degrees(), m_err.z.to_degrees()];
     DistalJointBreakdown {
         model: if axes.is_some_and(|a| a.two_dof.is_some()) { "2-DoF" } else { "hinge" },
+        axis_share: limb.joints[2].axis_share,
         soft_tissue_rms_deg: stage_rms(0),
         alignment_rms_deg: stage_rms(1),
         heading_ideal_rms_deg: stage_rms(2),
@@ -259,5 +262,26 @@ mod tests {
             two.full_rms_deg[1],
             hinge.full_rms_deg[1]
         );
+    }
+
+    /// The benchmark's upper-limb session of seed 701 (`--indoor`: right arm, 100 Hz, 9-axis in
+    /// the turning field), two minutes of it: the wrist keeps its hinge (hinge share ≈ 0.89) and
+    /// reads its rotation without the constant offset of a hand frame built on the hinge fit's
+    /// distal axis (that axis 5.4° about the hand's long axis from the hand's z: main read the
+    /// rotation 6.8° RMS, its mean error 6.5°, over the 10-minute session).
+    #[test]
+    fn body_hinge_wrist_frame_carried_over_reads_its_rotation_unbiased() {
+        let mut s = LimbSimSettings::indoor_session(Limb::Upper, Side::Right, 100.0, 701);
+        s.movement_s = 120.0;
+        let b = distal_joint_breakdown(&s, "robust", LimbHeadingSettings::default()).unwrap();
+        println!("{b:?}");
+        assert_eq!(b.model, "hinge");
+        assert!(
+            b.yaw_errors_deg[2].abs() > 4.0,
+            "the hinge fit's axis {:.2}° about the hand's long axis",
+            b.yaw_errors_deg[2]
+        );
+        assert!(b.full_rms_deg[2] < 3.0, "rotation {:.2}° RMS", b.full_rms_deg[2]);
+        assert!(b.full_mean_deg[2].abs() < 2.0, "rotation's mean error {:.2}°", b.full_mean_deg[2]);
     }
 }
