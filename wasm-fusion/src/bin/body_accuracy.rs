@@ -13,7 +13,7 @@
 use wasm_fusion::body::gait_events::Segment;
 use wasm_fusion::body::limb_heading::LimbHeadingSettings;
 use wasm_fusion::body::segment_chain::{Limb, Side};
-use wasm_fusion::testkit::distal_joint_breakdown::distal_joint_breakdown;
+use wasm_fusion::testkit::distal_joint_breakdown::joint_breakdown;
 use wasm_fusion::testkit::gait_accuracy::{gait_accuracy, median_abs};
 use wasm_fusion::testkit::limb_accuracy::{constrained_limb_accuracy, limb_accuracy, AlignmentOptions, FlexionWindows};
 use wasm_fusion::testkit::limb_simulation::{simulate_limb, LimbSimSettings};
@@ -162,13 +162,16 @@ fn main() {
         );
         return;
     }
-    if args.first().map(String::as_str) == Some("--indoor-ankle") {
-        distal_breakdown_table(Limb::Lower);
-        return;
-    }
-    if args.first().map(String::as_str) == Some("--indoor-wrist") {
-        distal_breakdown_table(Limb::Upper);
-        return;
+    for (flag, limb, k) in [
+        ("--indoor-knee", Limb::Lower, 1),
+        ("--indoor-elbow", Limb::Upper, 1),
+        ("--indoor-ankle", Limb::Lower, 2),
+        ("--indoor-wrist", Limb::Upper, 2),
+    ] {
+        if args.first().map(String::as_str) == Some(flag) {
+            joint_breakdown_table(limb, k);
+            return;
+        }
     }
     if args.first().map(String::as_str) == Some("--indoor") {
         indoor_table();
@@ -189,22 +192,24 @@ fn seed_base() -> u64 {
         .unwrap_or(700)
 }
 
-/// `--indoor-ankle|--indoor-wrist [--seed-base N] [--soft-tissue DEG] [--hinge|--two-dof]`: the
-/// lower-limb (upper-limb) sessions of the indoor table, the ankle's (wrist's) error taken apart
-/// by source (`testkit::distal_joint_breakdown`); with another soft-tissue amplitude (3° in the
-/// sessions) to see what it does; `--hinge`: the distal joint kept a hinge, `--two-dof`: a 2-DoF
-/// joint wherever its fit holds (`two_dof_distal_below_hinge_share` 0 or above 1), to compare
-/// the two models.
-fn distal_breakdown_table(limb: Limb) {
+/// `--indoor-ankle|--indoor-wrist|--indoor-knee|--indoor-elbow [--seed-base N] [--soft-tissue DEG]
+/// [--hinge|--two-dof]`: the lower-limb (upper-limb) sessions of the indoor table, the joint's
+/// error taken apart by source (`testkit::distal_joint_breakdown`); with another soft-tissue
+/// amplitude (3° in the sessions) to see what it does; `--hinge`: the joint kept a hinge,
+/// `--two-dof` (ankle, wrist): a 2-DoF joint wherever its fit holds
+/// (`two_dof_distal_below_hinge_share` 0 or above 1), to compare the two models.
+fn joint_breakdown_table(limb: Limb, joint_index: usize) {
     let seed_base = seed_base();
     let rest: Vec<String> = std::env::args().skip(2).collect();
     let soft_tissue_deg = rest
         .iter()
         .position(|a| a == "--soft-tissue")
         .map(|i| rest.get(i + 1).and_then(|v| v.parse::<f64>().ok()).expect("--soft-tissue needs degrees"));
-    let (joint, angles, proximal, distal) = match limb {
-        Limb::Lower => ("ankle", "dorsiflexion, inversion, rotation", "shank", "foot"),
-        Limb::Upper => ("wrist", "flexion, ulnar deviation, rotation", "forearm", "hand"),
+    let (joint, angles, proximal, distal) = match (limb, joint_index) {
+        (Limb::Lower, 1) => ("knee", "flexion, adduction, rotation", "thigh", "shank"),
+        (Limb::Upper, 1) => ("elbow", "flexion, valgus, pronation", "upper arm", "forearm"),
+        (Limb::Lower, _) => ("ankle", "dorsiflexion, inversion, rotation", "shank", "foot"),
+        (Limb::Upper, _) => ("wrist", "flexion, ulnar deviation, rotation", "forearm", "hand"),
     };
     println!("## The {joint}'s error by source (indoor sessions of `--indoor`, seeds {seed_base}–{})\n", seed_base + 3);
     println!("Angles: {angles}, RMS °. Stages: the true sensor orientations through the true mountings (soft tissue alone); through the mountings found (+ alignment); the estimated orientations with the true relative heading (+ fusion tilt); as analysed (full). Heading: the {distal} module's heading against the {proximal}'s, error RMS ° (whole, first / last minute). Axes: ° from the truth (flexion axis in the {proximal}; {distal} frame's z; 2-DoF second axis). Slopes: the rotation error on the true three angles.\n");
@@ -230,11 +235,15 @@ fn distal_breakdown_table(limb: Limb) {
         }
         for (label, filter) in [("9D, turning field", "robust"), ("6D", "robust_imu")] {
             let defaults = LimbHeadingSettings::default();
-            let heading = LimbHeadingSettings {
-                two_dof_distal_below_hinge_share: gate.unwrap_or(defaults.two_dof_distal_below_hinge_share),
-                ..defaults
+            let heading = if joint_index == 1 {
+                LimbHeadingSettings { two_dof: gate != Some(0.0), ..defaults }
+            } else {
+                LimbHeadingSettings {
+                    two_dof_distal_below_hinge_share: gate.unwrap_or(defaults.two_dof_distal_below_hinge_share),
+                    ..defaults
+                }
             };
-            match distal_joint_breakdown(&s, filter, heading) {
+            match joint_breakdown(&s, filter, heading, joint_index) {
                 Ok(b) => println!(
                     "| {side:?} | {rate} | {label} | {} | {} | {} | {} | {} | {} | {} | {:.2} ({:.2} / {:.2}) | {:.1} {:.1} {} | {} | {} | {} |",
                     b.model,

@@ -97,10 +97,22 @@ pub fn distal_joint_breakdown(
     filter: &str,
     heading: LimbHeadingSettings,
 ) -> Result<DistalJointBreakdown, String> {
+    joint_breakdown(settings, filter, heading, 2)
+}
+
+/// The same for joint `k` (1: the knee or elbow, 2: the ankle or wrist). For joint 1 the
+/// "second axis" is its 2-DoF axis in the distal segment, against the segment's y (its long
+/// axis).
+pub fn joint_breakdown(
+    settings: &LimbSimSettings,
+    filter: &str,
+    heading: LimbHeadingSettings,
+    k: usize,
+) -> Result<DistalJointBreakdown, String> {
     let sim = simulate_limb(settings);
     let fused = fused_limb(&sim, filter)?;
     let limb = analyse(&sim, settings, &fused, heading)?;
-    Ok(breakdown(&sim, settings, &fused, &limb))
+    Ok(breakdown(&sim, &fused, &limb, k))
 }
 
 fn analyse(
@@ -124,12 +136,7 @@ fn analyse(
     )
 }
 
-fn breakdown(
-    sim: &SimulatedLimb,
-    settings: &LimbSimSettings,
-    fused: &FusedLimb,
-    limb: &ConstrainedLimb,
-) -> DistalJointBreakdown {
+fn breakdown(sim: &SimulatedLimb, fused: &FusedLimb, limb: &ConstrainedLimb, k: usize) -> DistalJointBreakdown {
     let n = sim.t_s.len();
     let (chain_limb, side) = (sim.chain.limb, sim.chain.side);
     let session = &limb.session;
@@ -139,7 +146,7 @@ fn breakdown(
     let (r0, r1) = sim.protocol.reference_s;
     let ref_i = sim.t_s.partition_point(|&t| t < 0.5 * (r0 + 1.0 + r1 - 0.2));
     let err = |k: usize, i: usize| heading_of(&(corrected[k][i] * sim.sensor_to_earth[k][i].inverse()));
-    let relative = |i: usize| wrap_pi(err(2, i) - err(1, i) - (err(2, ref_i) - err(1, ref_i)));
+    let relative = |i: usize| wrap_pi(err(k, i) - err(k - 1, i) - (err(k, ref_i) - err(k - 1, ref_i)));
     let true_alignment = [0, 1, 2].map(|k| SegmentAlignment {
         segment_to_sensor: sim.segment_to_sensor[k],
         earth_correction: Orientation::identity(),
@@ -162,7 +169,7 @@ fn breakdown(
         let true_in_frame = [0, 1, 2].map(|k| yaw(err(k, ref_i)) * true_q[k]);
         let h = relative(i);
         let mut ideal = [corrected[0][i], corrected[1][i], corrected[2][i]];
-        ideal[2] = yaw(-h) * ideal[2];
+        ideal[k] = yaw(-h) * ideal[k];
         let stages = [
             limb_angles_deg(chain_limb, side, &[0, 1, 2].map(|k| true_alignment[k].segment_to_body(&body, &true_q[k]))),
             limb_angles_deg(chain_limb, side, &session.segments(&true_in_frame)),
@@ -171,7 +178,7 @@ fn breakdown(
         ];
         for (s, angles) in stages.iter().enumerate() {
             for j in 0..3 {
-                let d = wrap_pi((angles[6 + j] - truth_i[6 + j]).to_radians()).to_degrees();
+                let d = wrap_pi((angles[3 * k + j] - truth_i[3 * k + j]).to_radians()).to_degrees();
                 sq[s][j] += d * d;
                 if s == 3 {
                     mean[j] += d;
@@ -182,7 +189,7 @@ fn breakdown(
             }
         }
         for j in 0..3 {
-            truth[j].push(truth_i[6 + j]);
+            truth[j].push(truth_i[3 * k + j]);
         }
         let h_deg = h.to_degrees();
         heading.push(h_deg);
@@ -195,14 +202,14 @@ fn breakdown(
         count += 1;
     }
     let stage_rms = |s: usize| sq[s].map(|v| (v / count.max(1) as f64).sqrt());
-    let axes = limb.axes[2];
-    let true_shank_z = sim.segment_to_sensor[1] * Vector3::z();
-    let true_foot_z = sim.segment_to_sensor[2] * Vector3::z();
-    let true_foot_x = sim.segment_to_sensor[2] * Vector3::x();
-    let found_foot_z = session.alignments[2].segment_to_sensor * Vector3::z();
-    let _ = settings;
+    let axes = limb.axes[k];
+    let true_shank_z = sim.segment_to_sensor[k - 1] * Vector3::z();
+    let true_foot_z = sim.segment_to_sensor[k] * Vector3::z();
+    // The second axis of the 2-DoF model: joint 1's the distal long axis, joint 2's the anterior.
+    let true_foot_x = sim.segment_to_sensor[k] * if k == 1 { Vector3::y() } else { Vector3::x() };
+    let found_foot_z = session.alignments[k].segment_to_sensor * Vector3::z();
     // In the true foot segment frame; the turn about y from `target` to `v` (x-z plane).
-    let to_seg = |v: &Vector3<f64>| sim.segment_to_sensor[2].inverse() * v;
+    let to_seg = |v: &Vector3<f64>| sim.segment_to_sensor[k].inverse() * v;
     let turn_about_y = |v: Vector3<f64>, target: Vector3<f64>| {
         let v = if v.dot(&target) < 0.0 { -v } else { v };
         // atan2 of (target × v)·y over target·v in the x-z plane.
@@ -211,14 +218,16 @@ fn breakdown(
     };
     let yaw_errors_deg = [
         turn_about_y(to_seg(&found_foot_z), Vector3::z()),
-        axes.and_then(|a| a.two_dof).map_or(f64::NAN, |two| turn_about_y(to_seg(&two.distal), Vector3::x())),
+        axes.and_then(|a| a.two_dof)
+            .filter(|_| k == 2)
+            .map_or(f64::NAN, |two| turn_about_y(to_seg(&two.distal), Vector3::x())),
         axes.map_or(f64::NAN, |a| turn_about_y(to_seg(&a.axes.distal), Vector3::z())),
     ];
-    let m_err = (sim.segment_to_sensor[2].inverse() * session.alignments[2].segment_to_sensor).scaled_axis();
+    let m_err = (sim.segment_to_sensor[k].inverse() * session.alignments[k].segment_to_sensor).scaled_axis();
     let mounting_error_deg = [m_err.x.to_degrees(), m_err.y.to_degrees(), m_err.z.to_degrees()];
     DistalJointBreakdown {
         model: if axes.is_some_and(|a| a.two_dof.is_some()) { "2-DoF" } else { "hinge" },
-        axis_share: limb.joints[2].axis_share,
+        axis_share: limb.joints[k].axis_share,
         soft_tissue_rms_deg: stage_rms(0),
         alignment_rms_deg: stage_rms(1),
         heading_ideal_rms_deg: stage_rms(2),
