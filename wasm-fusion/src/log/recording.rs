@@ -362,8 +362,10 @@ impl RecordingReader {
 #[derive(Debug)]
 pub struct StreamedLog {
     reader: LogReader,
-    /// The sensor models the samples were converted with, and the header frames they come from.
-    models: Option<(SensorModels, DeviceInfo, Option<crate::protocol::messages::Calibration>)>,
+    /// The sensor models the samples were converted with, and whether they were made with the
+    /// header's CALIBRATION (then final: the log's first DEVICE_INFO and CALIBRATION are the ones
+    /// in force for the whole file).
+    models: Option<(SensorModels, bool)>,
     /// Per node of the log with samples (in the order they first sent one): id, samples so far.
     converted: Vec<(u8, PhysicalSamples)>,
 }
@@ -376,13 +378,13 @@ impl StreamedLog {
         if log.sample_count() == 0 {
             return; // the calibration frame follows DEVICE_INFO: convert from the first sample on
         }
-        let (models, _, cal) = self
+        let (models, final_models) = self
             .models
-            .get_or_insert_with(|| (SensorModels::new(&info, log.calibration.as_ref()), info, log.calibration));
+            .get_or_insert_with(|| (SensorModels::new(&info, log.calibration.as_ref()), log.calibration.is_some()));
         // With the header's CALIBRATION in (the first one counts), the models are final: the
         // counts converted are let go. Without it they are kept, to be converted again at the end
         // with a CALIBRATION that comes later.
-        let final_models = cal.is_some();
+        let final_models = *final_models;
         for node in log.nodes.iter_mut().filter(|n| !n.is_empty()) {
             let i = match self.converted.iter().position(|(id, _)| *id == node.node_id) {
                 Some(i) => i,
@@ -400,11 +402,14 @@ impl StreamedLog {
     }
 
     /// The recording: the samples converted while reading, when the header frames they were
-    /// converted with are the log's (else converted again).
+    /// converted with are the log's (else converted again). The first DEVICE_INFO and CALIBRATION
+    /// count, so only a CALIBRATION that came after the samples were converted without one
+    /// changes the models. (Asked by presence, not by comparing the frames: a block holding NaN
+    /// is not equal to itself, and its counts were let go.)
     fn finish(self) -> Result<Recording, String> {
         let log = self.reader.finish();
         let kept = match self.models {
-            Some((_, info, cal)) if log.device_info == Some(info) && log.calibration == cal => self.converted,
+            Some((_, with_calibration)) if with_calibration || log.calibration.is_none() => self.converted,
             _ => Vec::new(),
         };
         recording_from_log(log, kept)
@@ -522,8 +527,13 @@ fn recording_from_log(log: sd_log::LogFile, mut converted: Vec<(u8, PhysicalSamp
         .iter()
         .filter(|node| !node.is_empty())
         .map(|node| {
-            let samples = match converted.iter().position(|(id, s)| *id == node.node_id && s.t_s.len() == node.len()) {
-                Some(i) => std::mem::take(&mut converted[i].1),
+            let samples = match converted.iter().position(|(id, _)| *id == node.node_id) {
+                // Converted while read; anything the reader's end added is converted here.
+                Some(i) => {
+                    let mut s = std::mem::take(&mut converted[i].1);
+                    models.apply_from(node, &mut s);
+                    s
+                }
                 None => models.apply(node),
             };
             let mut m = ModuleRecording { samples, ..Default::default() };
@@ -563,6 +573,36 @@ fn recording_from_log(log: sd_log::LogFile, mut converted: Vec<(u8, PhysicalSamp
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::protocol::encode;
+    use crate::protocol::messages::{Calibration, Message, Reply};
+    use crate::testkit::protocol_examples;
+
+    #[test]
+    fn a_log_read_in_chunks_keeps_what_it_converted_when_its_calibration_holds_nan() {
+        // Found by the log_frames fuzz target: a CALIBRATION holding NaN is not equal to itself,
+        // so the end of the read took the models as changed and converted again from counts it
+        // had let go (a panic). The header's first frames count, whatever they hold.
+        let mut bytes = vec![0u8];
+        let mut block = Calibration::identity();
+        block.acc_sigma_g = [f32::NAN; 3];
+        bytes.extend(encode(&Message::DeviceInfo(protocol_examples::device_info()), 0));
+        bytes.extend(encode(&Message::Calibration { reply: Reply::NONE, block }, 1));
+        for i in 0..200u64 {
+            let mut s = protocol_examples::sample();
+            s.t_us = 1_000_000 + 10_000 * i;
+            bytes.extend(encode(&Message::Sample(s), (i + 2) as u8));
+        }
+        let mut reader = RecordingReader::new();
+        for c in bytes.chunks(97) {
+            reader.push(c);
+        }
+        let (chunked, whole) = (reader.finish().unwrap(), open(&bytes).unwrap());
+        assert_eq!(chunked.modules.len(), 1);
+        let (a, b) = (&chunked.modules[0].samples, &whole.modules[0].samples);
+        assert_eq!(a.t_s, b.t_s);
+        assert_eq!(a.acc_m_s2, b.acc_m_s2);
+        assert_eq!(a.t_s.len(), 200);
+    }
 
     #[test]
     fn binary_that_is_not_a_log_is_refused_from_its_head() {
