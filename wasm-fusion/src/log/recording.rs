@@ -536,18 +536,11 @@ fn recording_from_log(log: sd_log::LogFile, mut converted: Vec<(u8, PhysicalSamp
                 }
                 None => models.apply(node),
             };
-            let mut m = ModuleRecording { samples, ..Default::default() };
-            // Modules of one file share the device clock origin of the earliest sample.
-            let offset_s = node.t_us.first().map_or(0.0, |&t| (t - t0_us) as f64 * 1e-6);
-            if offset_s != 0.0 {
-                m.keep_clock();
-            }
-            m.samples.t_s.iter_mut().for_each(|t| *t += offset_s);
-            ModuleRecording {
+            let mut m = ModuleRecording {
                 file_name: String::new(),
                 node_id: Some(node.node_id),
-                samples: m.samples,
-                clock_t_s: m.clock_t_s,
+                samples,
+                clock_t_s: Vec::new(),
                 truth_enu_wxyz: Vec::new(),
                 missing_samples: node.seq_gaps,
                 restarts: node.restarts,
@@ -555,7 +548,14 @@ fn recording_from_log(log: sd_log::LogFile, mut converted: Vec<(u8, PhysicalSamp
                 time_sync: node.time_sync.clone(),
                 session_id: log.log_start.map(|l| l.session_id).filter(|&id| id != 0),
                 alignment: None,
+            };
+            // Modules of one file share the device clock origin of the earliest sample.
+            let offset_s = node.t_us.first().map_or(0.0, |&t| (t - t0_us) as f64 * 1e-6);
+            if offset_s != 0.0 {
+                m.keep_clock();
             }
+            m.samples.t_s.iter_mut().for_each(|t| *t += offset_s);
+            m
         })
         .collect();
     Ok(Recording {

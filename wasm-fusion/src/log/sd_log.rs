@@ -247,13 +247,8 @@ impl LogReader {
         Self { out: Vec::with_capacity(1), sample_limit: limit, ..Default::default() }
     }
 
-    /// What was decoded so far (the header frames, each node's samples): a file read in chunks
-    /// is shown as it comes.
-    pub fn log_so_far(&self) -> &LogFile {
-        &self.log
-    }
-
-    /// The same, to let go of what was converted (`NodeSamples::drop_counts`).
+    /// What was decoded so far (the header frames, each node's samples), to convert a file read
+    /// in chunks as it comes and let go of what was converted (`NodeSamples::drop_counts`).
     pub fn log_so_far_mut(&mut self) -> &mut LogFile {
         &mut self.log
     }
