@@ -35,21 +35,37 @@ pub fn offline_settings(p: &mut Params) -> RobustSettings {
 /// Run the offline filter over a whole recording, expressing the result in `frame`.
 pub fn run_offline(settings: &RobustSettings, series: &SampleSeries, frame: EarthFrame) -> BatchOutput {
     let n = series.len();
+    // The fused passes, and the forward pass's 6D orientation, flags and bias per sample.
     let fuse_passes = |series: &SampleSeries| {
         let mut fused = Vec::with_capacity(n);
-        for_each_pass_pair(settings, series, |_, f, b| fused.push(fuse(f, b, settings.tau_mag_s)));
+        let mut forward = Vec::with_capacity(n);
+        for_each_pass_pair(settings, series, |_, f, b| {
+            fused.push(fuse(f, b, settings.tau_mag_s));
+            forward.push((f.q_6d, f.flags, f.bias_rad_s));
+        });
         fused.reverse();
-        fused
+        forward.reverse();
+        (fused, forward)
     };
-    let mut fused = fuse_passes(series);
+    let (mut fused, forward) = fuse_passes(series);
     let orientations: Vec<Orientation> = fused.iter().map(|(q, _, _)| *q).collect();
-    if let Some(offset) =
-        settings.hard_iron.enabled.then(|| whole_recording_offset(&orientations, series.mag_ut)).flatten()
-    {
-        // The field of the sensor without the offset, then both passes again on it.
-        let mag: Vec<f32> =
-            series.mag_ut.chunks_exact(3).flat_map(|m| (0..3).map(move |k| m[k] - offset[k] as f32)).collect();
-        fused = fuse_passes(&SampleSeries { mag_ut: &mag, ..*series });
+    let offset = settings.hard_iron.enabled.then(|| whole_recording_offset(&orientations, series.mag_ut)).flatten();
+    let gyroscope_fit = gyroscope_scale_and_movement_turn(series, &forward);
+    if offset.is_some() || gyroscope_fit.is_some() {
+        // The field of the sensor without the offset, turned in movement onto the rest's field, and
+        // the rates without the scale error; then both passes again on them.
+        let offset = offset.unwrap_or_else(Vector3::zeros);
+        let (scale, movement_turn_rad) = gyroscope_fit.unwrap_or((1.0, 0.0));
+        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), movement_turn_rad);
+        let mut mag: Vec<f32> = Vec::with_capacity(series.mag_ut.len());
+        for (m, (q6, fl, _)) in series.mag_ut.chunks_exact(3).zip(&forward) {
+            let m = Vector3::new(m[0] as f64, m[1] as f64, m[2] as f64) - offset;
+            // A turn about the vertical depends on the inclination only, which the 6D frame has.
+            let m = if fl & flags::REST == 0 { q6.inverse() * (turn * (q6 * m)) } else { m };
+            mag.extend(m.iter().map(|v| *v as f32));
+        }
+        let gyr: Vec<f32> = series.gyr_rad_s.iter().map(|w| w / scale as f32).collect();
+        fused = fuse_passes(&SampleSeries { mag_ut: &mag, gyr_rad_s: &gyr, ..*series }).0;
     }
 
     let mut out = BatchOutput::with_capacity(n);
@@ -132,6 +148,88 @@ fn whole_recording_offset(orientations: &[Orientation], mag_ut: &[f32]) -> Optio
     };
     (offset.iter().all(|v| v.is_finite()) && norm_variance(&offset) <= 0.5 * norm_variance(&Vector3::zeros()))
         .then_some(offset)
+}
+
+/// What the whole recording says about the gyroscope and the field in movement, from the forward
+/// pass's 6D orientation (gyroscope and gravity, no magnetometer) and the heading `ψ` of the
+/// measured field seen in that frame.
+///
+/// * A gyroscope that reads `1 + ε` times the true rate turns the 6D frame about the vertical by
+///   `ε C` with `C = ∫ (R ω)_z dt`, the turn about the vertical so far, and `ψ` by `−ε C`: a slow turn
+///   about the vertical for minutes makes a scale error of 0.3 % a drift of 0.1 °/s, the same in both
+///   passes, which no combination of the passes removes.
+/// * A field whose direction in the movement volume differs from the one where the sensor rests
+///   (on BROAD 2–7° in the trials where it does) moves `ψ` by a step `δ` between rest and movement,
+///   bridged by the gyroscope: the rest's field is the one the sensor's frame is known in.
+///
+/// `ψ_i = ψ_0 − ε C_i + δ · moving_i` over the fresh, undisturbed magnetometer samples is a linear
+/// least-squares fit. The scale is kept only when the model explains most of the heading's variation
+/// (residual variance at most half of it: a magnet on the table or a field that varies in space
+/// moves the heading without following `C`) and `|ε|` is below 2 % (a plausible calibration error);
+/// otherwise `δ` is fitted alone. Returns `1 + ε` and `δ` (rad); `None` without rest and movement.
+fn gyroscope_scale_and_movement_turn(
+    series: &SampleSeries,
+    forward: &[(Orientation, u16, Vector3<f64>)],
+) -> Option<(f64, f64)> {
+    use nalgebra::{SMatrix, SVector};
+    const MAX_SCALE_ERROR: f64 = 0.02;
+    let mut rows = Vec::new();
+    let (mut turn_about_vertical, mut heading, mut last_psi) = (0.0, 0.0, None::<f64>);
+    let mag = series.mag_ut;
+    for (i, (q6, fl, bias)) in forward.iter().enumerate() {
+        if i > 0 {
+            let dt = series.t_s[i] - series.t_s[i - 1];
+            if dt > 0.0 && dt.is_finite() && fl & (flags::GYR_INVALID | flags::TIME_GAP) == 0 {
+                let w = series.sample(i).gyr_rad_s;
+                turn_about_vertical += (q6 * (Vector3::new(w[0], w[1], w[2]) - bias)).z * dt;
+            }
+        }
+        if mag.is_empty() {
+            continue;
+        }
+        let m = &mag[3 * i..3 * i + 3];
+        let fresh = i == 0 || m != &mag[3 * i - 3..3 * i];
+        let m = Vector3::new(m[0] as f64, m[1] as f64, m[2] as f64);
+        let usable = fl & (flags::MAG_DISTURBED | flags::MAG_UNUSED | flags::NOT_INITIALISED) == 0;
+        if !fresh || !usable || !m.iter().all(|v| v.is_finite()) || m == Vector3::zeros() {
+            continue;
+        }
+        let e = q6 * m;
+        let psi = e.x.atan2(e.y);
+        // Unwrapped: the heading of the field moves continuously between fresh samples.
+        heading = last_psi.map_or(psi, |last| heading + wrap_angle(psi - last));
+        last_psi = Some(psi);
+        let moving = if fl & flags::REST == 0 { 1.0 } else { 0.0 };
+        rows.push((SVector::<f64, 3>::new(1.0, -turn_about_vertical, moving), heading));
+    }
+    // Least squares over the unknowns `use_unknown` picks (the others 0), and the residual variance.
+    let fit = |use_unknown: [bool; 3]| {
+        let pick = SVector::<f64, 3>::from_iterator(use_unknown.iter().map(|&u| if u { 1.0 } else { 0.0 }));
+        let (mut normal, mut rhs) = (SMatrix::<f64, 3, 3>::zeros(), SVector::<f64, 3>::zeros());
+        for (row, h) in &rows {
+            let row = row.component_mul(&pick);
+            normal += row * row.transpose();
+            rhs += row * *h;
+        }
+        for k in (0..3).filter(|&k| !use_unknown[k]) {
+            normal[(k, k)] = 1.0;
+        }
+        let x = normal.try_inverse()? * rhs;
+        let residual = rows.iter().map(|(r, h)| (h - r.dot(&x)).powi(2)).sum::<f64>() / rows.len() as f64;
+        x.iter().all(|v| v.is_finite()).then_some((x, residual))
+    };
+    let count = rows.len() as f64;
+    let mean = rows.iter().map(|(_, h)| h).sum::<f64>() / count;
+    let variance = rows.iter().map(|(_, h)| (h - mean) * (h - mean)).sum::<f64>() / count;
+    match fit([true, true, true]) {
+        Some((x, residual)) if x[1].abs() < MAX_SCALE_ERROR && residual <= 0.5 * variance => Some((1.0 + x[1], x[2])),
+        _ => None,
+    }
+}
+
+/// `a` wrapped into (−π, π].
+fn wrap_angle(a: f64) -> f64 {
+    std::f64::consts::PI - (std::f64::consts::PI - a).rem_euclid(std::f64::consts::TAU)
 }
 
 /// What one pass knows about one sample.
