@@ -14,7 +14,7 @@ const MARGIN_DEG: f64 = 0.05;
 
 /// (trial, documented total RMSE of `robust`, of `robust_offline`), degrees.
 const DOCUMENTED: [(&str, f64, f64); 3] = [
-    ("01_undisturbed_slow_rotation_A", 1.72, 3.17),
+    ("01_undisturbed_slow_rotation_A", 1.72, 1.48),
     ("28_disturbed_stationary_magnet_A", 1.94, 1.60),
     ("32_disturbed_attached_magnet_1cm", 1.15, 1.15),
 ];

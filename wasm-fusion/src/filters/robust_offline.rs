@@ -394,6 +394,96 @@ mod tests {
         assert_eq!(whole_recording_offset(&truth, &mag), None);
     }
 
+    /// The forward pass's 6D orientation, flags and bias per sample, as `run_offline` hands them on.
+    fn forward_pass(series: &SampleSeries) -> Vec<(Orientation, u16, Vector3<f64>)> {
+        let mut forward = Vec::new();
+        for_each_pass_pair(&offline_settings(&mut Params::parse("").unwrap()), series, |_, f, _| {
+            forward.push((f.q_6d, f.flags, f.bias_rad_s))
+        });
+        forward.reverse();
+        forward
+    }
+
+    /// 150 s at 100 Hz, tilted by 0.2 rad: 10 s rest, then turning about the vertical at 40 °/s with a
+    /// wobble (tilting back and forth) for 130 s, then 10 s rest. The gyroscope reads `1 + scale_error`
+    /// times the rate; in movement the field is turned by `movement_turn_rad` about the vertical.
+    fn turning_recording(scale_error: f64, movement_turn_rad: f64) -> FlatRecording {
+        let dt = 0.01;
+        let field = Vector3::new(0.0, 20.0, -40.0);
+        let tilt = UnitQuaternion::from_euler_angles(0.2, 0.0, 0.0);
+        let (mut yaw, mut t, mut acc, mut gyr, mut mag, mut truth) = (0.0, vec![], vec![], vec![], vec![], vec![]);
+        let mut q_prev = tilt;
+        for i in 0..15_000 {
+            let ts = i as f64 * dt;
+            let moving = (10.0..140.0).contains(&ts);
+            if moving {
+                yaw += 40f64.to_radians() * dt;
+            }
+            let wobble = if moving { 0.15 * (0.9 * (ts - 10.0)).sin() } else { 0.0 };
+            let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
+                * UnitQuaternion::from_euler_angles(0.0, wobble, 0.0)
+                * tilt;
+            let w = if i == 0 { Vector3::zeros() } else { (q_prev.inverse() * q).scaled_axis() / dt };
+            q_prev = q;
+            let field_here = if moving {
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), movement_turn_rad) * field
+            } else {
+                field
+            };
+            t.push(ts);
+            acc.extend((q.inverse() * Vector3::new(0.0, 0.0, 9.81)).iter().map(|v| *v as f32));
+            gyr.extend((w * (1.0 + scale_error)).iter().map(|v| *v as f32));
+            // Sensor noise of ±0.05 µT: a real magnetometer's samples at rest are fresh, not repeats.
+            let noise = |k: usize| (((i * 7919 + k * 104_729) % 1000) as f64 / 1000.0 - 0.5) * 0.1;
+            mag.extend((q.inverse() * field_here).iter().enumerate().map(|(k, v)| (v + noise(k)) as f32));
+            truth.push(q);
+        }
+        (t, acc, gyr, mag, truth)
+    }
+
+    #[test]
+    fn a_gyroscope_scale_error_and_a_field_turned_in_movement_are_found_and_removed() {
+        let (t, acc, gyr, mag, truth) = turning_recording(-0.004, 3f64.to_radians());
+        let series = SampleSeries::new(&t, &acc, &gyr, &mag).unwrap();
+        let (scale, turn) = gyroscope_scale_and_movement_turn(&series, &forward_pass(&series)).expect("a fit");
+        assert!((scale - 0.996).abs() < 3e-4, "scale {scale}");
+        // ψ = atan2(east, north) moves against a turn about up: the field turned by +3° is a step
+        // δ = −3°, and turning the field by δ about up undoes it.
+        assert!((turn.to_degrees() + 3.0).abs() < 0.3, "turn {:.2}°", turn.to_degrees());
+        let out = run_offline(&offline_settings(&mut Params::parse("").unwrap()), &series, EarthFrame::Enu);
+        let rms = (truth.iter().enumerate().map(|(i, q)| angle_between(&out.orientation(i), q).powi(2)).sum::<f64>()
+            / truth.len() as f64)
+            .sqrt()
+            .to_degrees();
+        assert!(rms < 1.0, "RMS error {rms:.2}° after the fit");
+    }
+
+    #[test]
+    fn an_exact_gyroscope_in_a_uniform_field_gives_no_correction() {
+        let (t, acc, gyr, mag, _) = turning_recording(0.0, 0.0);
+        let series = SampleSeries::new(&t, &acc, &gyr, &mag).unwrap();
+        if let Some((scale, turn)) = gyroscope_scale_and_movement_turn(&series, &forward_pass(&series)) {
+            assert!((scale - 1.0).abs() < 3e-4 && turn.abs() < 0.3f64.to_radians(), "{scale} {turn}");
+        }
+    }
+
+    #[test]
+    fn a_magnet_on_the_table_is_not_taken_for_a_gyroscope_scale() {
+        let (t, acc, gyr, mag, _) = recording(true);
+        let series = SampleSeries::new(&t, &acc, &gyr, &mag).unwrap();
+        if let Some((scale, turn)) = gyroscope_scale_and_movement_turn(&series, &forward_pass(&series)) {
+            assert!((scale - 1.0).abs() < 1e-3 && turn.abs() < 0.5f64.to_radians(), "{scale} {turn}");
+        }
+    }
+
+    #[test]
+    fn a_recording_that_never_turns_gives_no_gyroscope_scale() {
+        let (t, acc, gyr, mag, _) = turning_recording(-0.004, 0.0);
+        let rest = 900; // the first 9 s: rest only
+        let series = SampleSeries::new(&t[..rest], &acc[..3 * rest], &gyr[..3 * rest], &mag[..3 * rest]).unwrap();
+        assert_eq!(gyroscope_scale_and_movement_turn(&series, &forward_pass(&series)), None);
+    }
+
     #[test]
     fn without_a_magnetometer_the_inclination_is_still_right() {
         let (t, acc, gyr, mag, truth) = recording(false);
