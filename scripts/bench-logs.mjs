@@ -4,6 +4,8 @@
 // until the whole recording is loaded and playing (`state=playing`); the page's renderer memory
 // growth relative to the file size; the longest main-thread task while loading and while playing;
 // the frame rate while loading and after.
+//   `-- --profile`: also profile the page's main thread while loading (the Chrome DevTools CPU
+//   profiler) and print the functions that fill its busy stretches of 50 ms or more.
 import { mkdirSync, readdirSync, readFileSync, statSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { openApp } from '../tests/e2e/harness.mjs';
@@ -34,8 +36,46 @@ function rendererRss() {
   return total;
 }
 
+const profiling = process.argv.includes('--profile');
+
+/** The functions (self time) that fill the profile's busy stretches (no idle sample; `(program)` is the browser's own work: layout, paint, messages) of at
+ * least `minMs`: what a long task is made of, without mapping the profiler's clock onto the page's. */
+function busyStretches(profile, minMs = 50) {
+  const nodes = new Map(profile.nodes.map((n) => [n.id, n]));
+  const idle = (id) => nodes.get(id).callFrame.functionName === '(idle)';
+  const stretches = [];
+  let run = [];
+  let runUs = 0;
+  const close = () => {
+    if (runUs >= minMs * 1000) stretches.push({ ms: runUs / 1000, samples: run });
+    run = [];
+    runUs = 0;
+  };
+  for (const [i, id] of profile.samples.entries()) {
+    const dtUs = profile.timeDeltas[i + 1] ?? 0;
+    if (idle(id)) {
+      close();
+      continue;
+    }
+    run.push([id, dtUs]);
+    runUs += dtUs;
+  }
+  close();
+  return stretches.map(({ ms, samples }) => {
+    const byFunction = new Map();
+    for (const [id, dtUs] of samples) {
+      const f = nodes.get(id).callFrame;
+      const name = `${f.functionName || '(anonymous)'} ${f.url.split('/').pop()}:${f.lineNumber + 1}`;
+      byFunction.set(name, (byFunction.get(name) ?? 0) + dtUs / 1000);
+    }
+    const top = [...byFunction].sort((a, b) => b[1] - a[1]).slice(0, 6);
+    return `${ms.toFixed(0)} ms: ${top.map(([n, t]) => `${n} ${t.toFixed(0)}`).join(', ')}`;
+  });
+}
+
 const app = await openApp();
 const { page } = app;
+const cdp = profiling ? await page.context().newCDPSession(page) : undefined;
 try {
   await page.waitForSelector('body[data-state=playing]', { timeout: 60_000 }); // the demo
   // Fetch the file into the page first, so the timing starts where a user's drop would.
@@ -47,6 +87,11 @@ try {
   const baseline = rendererRss();
   let peak = baseline;
   const sampler = setInterval(() => (peak = Math.max(peak, rendererRss())), 25);
+  if (cdp) {
+    await cdp.send('Profiler.enable');
+    await cdp.send('Profiler.setSamplingInterval', { interval: 500 }); // µs
+    await cdp.send('Profiler.start');
+  }
   const loading = await page.evaluate(
     () =>
       new Promise((done) => {
@@ -102,6 +147,7 @@ try {
       }),
   );
   clearInterval(sampler);
+  const profile = cdp ? (await cdp.send('Profiler.stop')).profile : undefined;
   if (loading.state !== 'playing') throw new Error(`the file did not open: ${loading.status}`);
   const summary = await page.textContent('#summary');
   const playing = await page.evaluate(
@@ -144,6 +190,10 @@ try {
   console.log(`| frame rate while playing | ${playing.fps.toFixed(0)} fps | |`);
   console.log(`\n${loading.status}`);
   if (loading.longAt.length) console.log(`Long tasks while loading (after the drop): ${loading.longAt.join(', ')}`);
+  if (profile) {
+    console.log('\nMain thread busy ≥ 50 ms while loading (CPU profile; self time ms of the six largest functions):');
+    for (const line of busyStretches(profile)) console.log(`* ${line}`);
+  }
 } finally {
   await app.close();
 }

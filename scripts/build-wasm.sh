@@ -33,7 +33,7 @@ build_package() {
     return
   fi
   wasm-bindgen --target web --out-dir "$out" "$raw"
-  node_modules/.bin/wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals \
+  node_modules/.bin/wasm-opt -O3 --enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals \
     "$out/wasm_fusion_bg.wasm" -o "$out/wasm_fusion_bg.wasm"
   size_line "$out"
 }
