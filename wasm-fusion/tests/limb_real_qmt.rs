@@ -46,5 +46,18 @@ fn real_legs_reference_diagnosis_and_warnings() {
         assert!(f.walking_in_range[0] > 0.95, "{side:?}: {:?}", f.walking_in_range);
         assert!((60.0..85.0).contains(&f.swing_peak_deg), "{side:?}: {}", f.swing_peak_deg);
         assert!(q.correlation > 0.98 && q.rms_difference_deg < 4.0, "{side:?}: {q:?}");
+        // The subject turns while walking (≈ 115 s on): the hip, measured against the trunk as it
+        // faced in the reference pose, is said to be mixed there.
+        let turned: Vec<&String> = f.warnings.iter().filter(|w| w.contains("further than the hip rotates")).collect();
+        let share_pct = turned.first().and_then(|w| {
+            let before = &w[..w.find(" % of the time")?];
+            before[before.rfind(' ')? + 1..].parse::<f64>().ok()
+        });
+        // After the reference pose (44.5 s) to the end (140 s), the walk after the turn is ≈ 25 s.
+        assert!(
+            turned.len() == 1 && share_pct.is_some_and(|p| (15.0..35.0).contains(&p)),
+            "{side:?}: {:?}",
+            f.warnings
+        );
     }
 }

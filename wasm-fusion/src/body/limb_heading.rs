@@ -136,6 +136,11 @@ pub fn range_of_motion(limb: Limb, k: usize) -> [(f64, f64); 2] {
     }
 }
 
+/// How far the thigh may turn about the vertical from the reference pose's facing before it
+/// cannot be the hip's rotation, rad: the hip rotates up to about 45° either way (the average
+/// ranges of the AAOS, 1965); the margin leaves room for the heading's errors.
+const HIP_TURN_BEYOND_ROTATION_RAD: f64 = 60.0 * std::f64::consts::PI / 180.0;
+
 /// Where a joint's heading comes from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointHeading {
@@ -612,10 +617,33 @@ impl ConstrainedLimb {
             }
         });
         let root_segment = limb.segment_names()[0];
+        // The hip is measured against the trunk frame of the reference pose (no trunk module):
+        // a thigh turned about the vertical by more than the hip can rotate means the subject
+        // turned (or its heading drifted), and there the hip's flexion and ab/adduction are mixed.
+        let turned_share = (limb == Limb::Lower).then(|| {
+            let a0 = session.alignments[0];
+            let turned = scored
+                .iter()
+                .filter(|&&i| {
+                    let z = a0.segment_to_body(&body, &q0[i]) * Vector3::z();
+                    z.x.atan2(z.z).abs() > HIP_TURN_BEYOND_ROTATION_RAD
+                })
+                .count();
+            turned as f64 / scored.len().max(1) as f64
+        });
         let joints = [0, 1, 2].map(|k| {
             if k == 0 {
                 let mag = &module_report[0];
-                if !mag.magnetometer {
+                let turned = turned_share.filter(|&s| s > 0.01);
+                if let Some(s) = turned {
+                    warnings.push(format!(
+                        "{}: the {root_segment} pointed more than {:.0}° away from the reference pose's facing {:.0} % of the time, further than the hip rotates: the subject turned (or the heading drifted). The hip is measured against the trunk as it faced in the reference pose, so there its flexion and ab/adduction are mixed and its rotation holds the turn: a trunk module is needed for a walk with turns",
+                        joint_names[0],
+                        HIP_TURN_BEYOND_ROTATION_RAD.to_degrees(),
+                        100.0 * s
+                    ));
+                }
+                let mut root = if !mag.magnetometer {
                     warnings.push(format!(
                         "{}: no magnetometer on the {root_segment} module and no constraint for a ball joint: its heading comes from the gyroscope alone and drifts (its rotation, and the split between flexion and ab/adduction, cannot be trusted in long sessions)",
                         joint_names[0]
@@ -636,7 +664,9 @@ impl ConstrainedLimb {
                         format!("magnetometer ({:.0} % of the time; gyroscope where disturbed)", 100.0 * (1.0 - mag.disturbed_share))
                     };
                     JointHeading { source, held_share: mag.disturbed_share, axis_share: None, trusted }
-                }
+                };
+                root.trusted &= turned.is_none();
+                root
             } else if let Some(ax) = axes_in_force[k] {
                 let w = index_range(t_s, after_reference);
                 let axis_share =

@@ -411,6 +411,51 @@ mod tests {
         }
     }
 
+    /// A subject who turns: the whole leg turned by 120° about the vertical for the last third
+    /// of the movement (all three modules alike, so the knee's and ankle's constraints do not
+    /// see it). The hip, measured against the trunk as it faced in the reference pose, is then
+    /// warned about and not trusted; the same session untouched raises no such warning.
+    #[test]
+    fn body_a_turned_leg_says_the_hip_is_mixed() {
+        let settings = LimbSimSettings { movement_s: 60.0, ..LimbSimSettings::new(Limb::Lower, Side::Left, 100.0, 31) };
+        let sim = simulate_limb(&settings);
+        let FusedLimb { tracks, gyr, mag_in_use } = fused_limb(&sim, "robust_imu").unwrap();
+        let n = sim.t_s.len();
+        let turn_from = sim.t_s.partition_point(|&t| t < sim.protocol.movement_s.1 - 20.0);
+        let turn = Orientation::from_axis_angle(&nalgebra::Vector3::z_axis(), 120f64.to_radians());
+        let turned: [Vec<Orientation>; 3] = [0, 1, 2]
+            .map(|k| (0..n).map(|i| if i >= turn_from { turn * tracks[k][i] } else { tracks[k][i] }).collect());
+        let (r0, r1) = sim.protocol.reference_s;
+        let hip_warning = |orientation: &[Vec<Orientation>; 3]| {
+            let modules = [0, 1, 2].map(|k| ModuleInput {
+                orientation: &orientation[k],
+                gyr_rad_s: &gyr[k],
+                mag_in_use: &mag_in_use[k],
+            });
+            let l = ConstrainedLimb::analyse(
+                sim.chain.clone(),
+                settings.facing_rad,
+                &sim.t_s,
+                modules,
+                (r0 + 0.5, r1 - 0.2),
+                None,
+                LimbHeadingSettings::default(),
+            )
+            .unwrap();
+            let w = l.warnings.iter().find(|w| w.contains("further than the hip rotates")).cloned();
+            (w, l.joints[0].trusted)
+        };
+        assert_eq!(hip_warning(&tracks).0, None);
+        let (w, trusted) = hip_warning(&turned);
+        let w = w.expect("the turn is warned about");
+        // The turned 20 s against the time after the reference pose.
+        let expected = 100.0 * 20.0 / (sim.t_s[n - 1] - r1);
+        let before = &w[..w.find(" % of the time").expect("a share")];
+        let share: f64 = before[before.rfind(' ').unwrap() + 1..].parse().unwrap();
+        assert!((share - expected).abs() < 3.0, "{w} (expected {expected:.0} %)");
+        assert!(!trusted);
+    }
+
     /// The hinge constraints on legs mounted every which way (a random mounting per seed, so
     /// the axes' signs come out either way): 6-axis modules and a turning field, the knee
     /// flexion within 3° RMS and never mirrored, the knee's and ankle's heading from the
