@@ -6,7 +6,8 @@
 //! reference pose on low-passed gyroscopes, lie within 10° of qmt's hand-tuned segment frames,
 //! where the free fit follows the thigh module's wobble about its long axis; the knee's angles
 //! are ≈ 0 in the reference pose, inside its range of motion all walk, with the swing peak and
-//! the curve of qmt's pipeline.
+//! the curve of qmt's pipeline; the knee trusted, the ankle's constraint not held and every
+//! ankle angle of the walk inside its range of motion.
 
 use std::io::Read;
 use std::path::Path;
@@ -46,5 +47,19 @@ fn real_legs_reference_diagnosis_and_warnings() {
         assert!(f.walking_in_range[0] > 0.95, "{side:?}: {:?}", f.walking_in_range);
         assert!((60.0..85.0).contains(&f.swing_peak_deg), "{side:?}: {}", f.swing_peak_deg);
         assert!(q.correlation > 0.98 && q.rms_difference_deg < 4.0, "{side:?}: {q:?}");
+        // The knee's constraint holds on the low-passed rates (the ringing on the soft tissue
+        // dominated the raw ones: 33–34 %), and is trusted.
+        let knee = &f.joints.as_array().expect("joints")[1];
+        assert_eq!(knee.get("trusted").and_then(|t| t.as_bool()), Some(true), "{side:?}: {}", knee.compact());
+        // The ankle: its axis fitted on the low-passed rates, its constraint held rarely, every
+        // sample of the walk inside its range of motion (on the raw rates 74–79 %).
+        let ankle = &f.joints.as_array().expect("joints")[2];
+        let held = ankle.get("held_share").and_then(|h| h.as_f64()).expect("held_share");
+        assert!(held < 0.05, "{side:?}: {}", ankle.compact());
+        assert!(f.walking_in_range[1] > 0.999, "{side:?}: {:?}", f.walking_in_range);
+        for k in 6..8 {
+            let rom = wasm_fusion::body::limb_heading::range_of_motion(Limb::Lower, 2)[k - 6];
+            assert!(walking[k].0 > rom.0 && walking[k].1 < rom.1, "{side:?}: ankle angle {k} {:?}", walking[k]);
+        }
     }
 }

@@ -244,28 +244,30 @@ impl ConstrainedLimb {
         let mut raw_delta: [Option<(Vec<f64>, Vec<f64>)>; 3] = [None, None, None];
         // The 2-DoF fits (knee/elbow, ankle/wrist) and their offsets, beside the hinge ones.
         let mut two_dof_fit: [Option<(TwoDofAxes, Offsets)>; 3] = [None, None, None];
+        // Seel's fit needs both segments moving against each other: a joint flexing alone (the
+        // proximal module still) leaves the proximal axis undetermined, so the fits always take
+        // the whole movement after the reference pose.
+        let after = index_range(t_s, after_reference);
+        // Each module's gyroscope there, low-passed below the modules' ringing on the soft tissue
+        // (what the axis fits and the axis share see: on real legs the thigh module turns about
+        // the thigh's long axis at ±13–15 rad/s after heel strike, against ±5–7 about its flexion
+        // axis, `npm run bench:body -- --real-qmt`).
+        let lowpassed =
+            modules.each_ref().map(|m| zero_phase_lowpass3(&m.gyr_rad_s[after.clone()], dt_s, AXIS_FIT_LOWPASS_HZ));
         for k in 1..3 {
-            // Seel's fit needs both segments moving against each other: a joint flexing alone
-            // (the proximal module still) leaves the proximal axis undetermined, so the fit
-            // always takes the whole movement after the reference pose.
-            let w = index_range(t_s, after_reference);
-            let w2 = w.clone();
-            // The middle joint (knee, elbow): both axes held horizontal in the (upright)
-            // reference pose, on gyroscopes low-passed below the modules' ringing on the soft
-            // tissue: its axes are the two segments' z axes, and on real legs the free fit
-            // followed the thigh module's wobble about its long axis (`npm run bench:body --
-            // --real-qmt`). The distal joint's frame is carried over (2c below) and its axis serves
-            // the heading constraint alone, where the free fit's axis, the movement's mean one,
-            // did better on the simulated wrist (`--indoor`: up to 1.4° RMS on its angles).
+            // Every fit on the low-passed gyroscopes. The knee (elbow): both axes also held
+            // horizontal in the (upright) reference pose: its axes are the two segments' z axes, and
+            // on real legs the free fit followed the thigh module's wobble about its long axis. The
+            // ankle (wrist) keeps the free fit: its frame is carried over (2c below) and its axis
+            // serves the heading constraint alone, where the movement's mean axis did better on
+            // the simulated wrist (`--indoor`, held horizontal: up to +1.6° RMS on its angles). On
+            // the raw gyroscopes its shank-side axis followed the shank module's ringing about the
+            // shank's long axis (85° above the horizontal on real legs, its constraint held 46–67 %
+            // of the time and the ankle's inversion −65…66°).
             let axes = if k == 1 {
-                identify_hinge_axes_square_to(
-                    &zero_phase_lowpass3(&modules[k - 1].gyr_rad_s[w.clone()], dt_s, AXIS_FIT_LOWPASS_HZ),
-                    &zero_phase_lowpass3(&modules[k].gyr_rad_s[w], dt_s, AXIS_FIT_LOWPASS_HZ),
-                    &vertical[k - 1],
-                    &vertical[k],
-                )
+                identify_hinge_axes_square_to(&lowpassed[k - 1], &lowpassed[k], &vertical[k - 1], &vertical[k])
             } else {
-                identify_hinge_axes(&modules[k - 1].gyr_rad_s[w.clone()], &modules[k].gyr_rad_s[w])
+                identify_hinge_axes(&lowpassed[k - 1], &lowpassed[k])
             };
             let Some(axes) = axes else {
                 warnings.push(format!(
@@ -304,10 +306,10 @@ impl ConstrainedLimb {
             // anterior axis.
             if settings.two_dof {
                 let (u, v) = super::two_dof_joint::square_directions(&axes.distal);
-                let prox = (&modules[k - 1].orientation[w2.clone()], &modules[k - 1].gyr_rad_s[w2.clone()]);
-                let dist = (&modules[k].orientation[w2.clone()], &modules[k].gyr_rad_s[w2.clone()]);
+                let prox = (&modules[k - 1].orientation[after.clone()], &modules[k - 1].gyr_rad_s[after.clone()]);
+                let dist = (&modules[k].orientation[after.clone()], &modules[k].gyr_rad_s[after.clone()]);
                 let starts_d = [u, v, (u + v).normalize(), (u - v).normalize()];
-                let fit = identify_two_dof_axes(&t_s[w2.clone()], prox, dist, (&[axes.proximal], &starts_d));
+                let fit = identify_two_dof_axes(&t_s[after.clone()], prox, dist, (&[axes.proximal], &starts_d));
                 // A flexion axis lies square to the segment it is fixed in, so it is horizontal in
                 // the upright reference pose; a 2-DoF fit whose flexion axis stands far from that
                 // has followed a module's turn on the soft tissue (on real legs the thigh module's
@@ -340,6 +342,10 @@ impl ConstrainedLimb {
             }
         }
 
+        // The rates the axis share (whether a constraint holds) sees, joint k: the low-passed ones
+        // the fits saw. On the raw rates the ringing on the soft tissue, which no joint model
+        // has, made up most of the relative rotation of real knees (share 33–34 %).
+        let share_rates = |k: usize| -> [&[[f64; 3]]; 2] { [&lowpassed[k - 1], &lowpassed[k]] };
         let body = body_to_earth(facing_rad);
         let score_step = ((settings.score_step_s / dt_s).round() as usize).max(1);
         let scored: Vec<usize> = (reference.end..n).step_by(score_step).collect();
@@ -551,8 +557,8 @@ impl ConstrainedLimb {
                 two_dof: Some(two),
             };
             let w = index_range(t_s, after_reference);
-            let quality = axis_share(&q1, &q, &modules, 2, w.clone(), &candidate);
-            let hinge_share = axis_share(&q1, &q2, &modules, 2, w, &hinge);
+            let quality = axis_share(&q1, &q, &share_rates(2), w.clone(), &candidate);
+            let hinge_share = axis_share(&q1, &q2, &share_rates(2), w, &hinge);
             if hinge_share >= settings.two_dof_distal_below_hinge_share {
                 // The hinge holds: it stays (see `two_dof_distal_below_hinge_share`).
             } else if quality >= settings.min_axis_share {
@@ -640,7 +646,7 @@ impl ConstrainedLimb {
             } else if let Some(ax) = axes_in_force[k] {
                 let w = index_range(t_s, after_reference);
                 let axis_share =
-                    axis_share(corrected_tracks[k - 1], corrected_tracks[k], &modules, k, w, &ax);
+                    axis_share(corrected_tracks[k - 1], corrected_tracks[k], &share_rates(k), w, &ax);
                 let rating = &raw_delta[k].as_ref().expect("axes imply offsets").1;
                 let min_rating =
                     if ax.two_dof.is_some() { settings.two_dof_min_rating } else { settings.heading.min_rating };
@@ -954,18 +960,18 @@ fn in_range_share(
 
 /// Share of the relative angular velocity (corrected frames) that the joint model allows:
 /// along the distal axis (hinge), or in the plane of the flexion axis and the distal long axis
-/// (2-DoF).
+/// (2-DoF). `rates`: the proximal and distal module's gyroscopes from `window.start` on, rad/s.
 fn axis_share(
     proximal: &[Orientation],
     distal: &[Orientation],
-    modules: &[ModuleInput; 3],
-    k: usize,
+    rates: &[&[[f64; 3]]; 2],
     window: std::ops::Range<usize>,
     ax: &JointAxes,
 ) -> f64 {
     let (mut along, mut total) = (0.0, 0.0);
+    let from = window.start;
     for i in window {
-        let w = relative_rate(&(proximal[i], modules[k - 1].gyr_rad_s[i]), &(distal[i], modules[k].gyr_rad_s[i]));
+        let w = relative_rate(&(proximal[i], rates[0][i - from]), &(distal[i], rates[1][i - from]));
         along += if ax.two_dof.is_some() {
             let flexion_in_distal = distal[i].inverse() * (proximal[i] * ax.proximal);
             let normal = flexion_in_distal.cross(&ax.distal).try_normalize(1e-9).unwrap_or_else(Vector3::zeros);
@@ -979,5 +985,80 @@ fn axis_share(
         along / total
     } else {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::segment_chain::Side;
+    use nalgebra::Unit;
+    use std::f64::consts::TAU;
+
+    /// A leg (100 Hz, 5 s standing, then 60 s of movement with the thigh swinging about all
+    /// three axes) whose knee turns by `knee(t)` (shank segment in thigh segment) and whose ankle
+    /// flexes; the modules mounted askew. The analysis' knee entry.
+    fn knee_of(knee: impl Fn(f64) -> Orientation, settings: LimbHeadingSettings) -> JointHeading {
+        let dt_s = 0.01;
+        let t_s: Vec<f64> = (0..6500).map(|i| i as f64 * dt_s).collect();
+        let moving = |t: f64| (t - 5.0).max(0.0);
+        let rot = |axis: Vector3<f64>, a: f64| Orientation::from_axis_angle(&Unit::new_normalize(axis), a);
+        let body = body_to_earth(0.0);
+        let segments = |t: f64| -> [Orientation; 3] {
+            let m = moving(t);
+            let thigh = body
+                * rot(Vector3::z(), 0.5 * (TAU * 0.8 * m).sin())
+                * rot(Vector3::x(), 0.2 * (TAU * 0.5 * m).sin())
+                * rot(Vector3::y(), 0.3 * (TAU * 0.3 * m).sin());
+            let shank = thigh * knee(m);
+            [thigh, shank, shank * rot(Vector3::z(), 0.3 * (TAU * 0.8 * m + 1.0).sin())]
+        };
+        let mountings = [
+            rot(Vector3::new(1.0, 0.3, -0.2), 1.1),
+            rot(Vector3::new(-0.4, 1.0, 0.5), 2.0),
+            rot(Vector3::new(0.2, -0.6, 1.0), 0.7),
+        ];
+        let sensor = |t: f64| -> [Orientation; 3] {
+            let s = segments(t);
+            [0, 1, 2].map(|k| s[k] * mountings[k])
+        };
+        let orientation: Vec<[Orientation; 3]> = t_s.iter().map(|&t| sensor(t)).collect();
+        let h = 1e-5;
+        let gyr: Vec<[[f64; 3]; 3]> = t_s
+            .iter()
+            .map(|&t| {
+                let (a, b) = (sensor(t - h), sensor(t + h));
+                [0, 1, 2].map(|k| <[f64; 3]>::from((a[k].inverse() * b[k]).scaled_axis() / (2.0 * h)))
+            })
+            .collect();
+        let tracks: [Vec<Orientation>; 3] = [0, 1, 2].map(|k| orientation.iter().map(|o| o[k]).collect());
+        let rates: [Vec<[f64; 3]>; 3] = [0, 1, 2].map(|k| gyr.iter().map(|g| g[k]).collect());
+        let modules = [0, 1, 2].map(|k| ModuleInput { orientation: &tracks[k], gyr_rad_s: &rates[k], mag_in_use: &[] });
+        let chain = SegmentChain::from_height(Limb::Lower, Side::Right, 1.75);
+        let limb = ConstrainedLimb::analyse(chain, 0.0, &t_s, modules, (0.5, 4.5), None, settings).expect("analysis");
+        limb.joints[1].clone()
+    }
+
+    /// The axis share (whether the constraint holds) trusts a hinge and refuses a joint that
+    /// turns about all three axes (a ball joint passed to the hinge test; as a 2-DoF joint, one
+    /// whose third turn is the largest), at rates below the low-pass it is measured through.
+    #[test]
+    fn the_hinge_test_trusts_a_hinge_and_refuses_a_ball_joint() {
+        let rot = |axis: Vector3<f64>, a: f64| Orientation::from_axis_angle(&Unit::new_normalize(axis), a);
+        let flexion = move |m: f64| rot(Vector3::z(), -0.6 * (1.0 - (TAU * 0.8 * m).cos()));
+        let ball = move |m: f64, abduction_rad: f64| {
+            flexion(m)
+                * rot(Vector3::x(), abduction_rad * (TAU * 0.6 * m + 1.0).sin())
+                * rot(Vector3::y(), 0.6 * (TAU * 0.7 * m + 2.0).sin())
+        };
+        let hinge_model = LimbHeadingSettings { two_dof: false, ..LimbHeadingSettings::default() };
+        for settings in [hinge_model, LimbHeadingSettings::default()] {
+            let hinge = knee_of(flexion, settings);
+            assert!(hinge.trusted && hinge.axis_share.is_some_and(|s| s > 0.9), "{hinge:?}");
+        }
+        let ball_as_hinge = knee_of(|m| ball(m, 0.6), hinge_model);
+        assert!(!ball_as_hinge.trusted && ball_as_hinge.axis_share.is_some_and(|s| s < 0.7), "{ball_as_hinge:?}");
+        let ball = knee_of(|m| ball(m, 1.2), LimbHeadingSettings::default());
+        assert!(!ball.trusted && ball.axis_share.is_some_and(|s| s < 0.7), "{ball:?}");
     }
 }
