@@ -4,8 +4,8 @@
 //!
 //! 1. **Axes** (`joint_axis`, Seel et al. 2014): the knee's (elbow's) and the ankle's (wrist's)
 //!    axis in both adjacent sensor frames from the gyroscopes, over the movement after the
-//!    reference pose; the knee's (elbow's) held horizontal in the reference pose, on low-passed
-//!    gyroscopes (a module's ringing on the soft tissue led the free fit astray on real legs).
+//!    reference pose, on low-passed gyroscopes (a module's ringing on the soft tissue led the fit
+//!    astray on real legs); the knee's (elbow's) held horizontal in the reference pose.
 //!    The knee (elbow) is then refitted as a 2-DoF joint (`two_dof_joint`,
 //!    Laidig et al. 2019): its flexion axis in the thigh (upper arm), its axial-rotation
 //!    (pronation) axis in the shank (forearm), and its heading from their constraints; the
@@ -858,8 +858,9 @@ impl OnlineLimbHeading {
     }
 }
 
-/// Cut-off of the gyroscopes' low-pass for the hinge axis fit, Hz (zero phase): below the
-/// modules' ringing on the soft tissue after heel strike, above a stride's first harmonics.
+/// Cut-off of the gyroscopes' low-pass for the hinge axis fits and the axis share, Hz (zero
+/// phase): below the modules' ringing on the soft tissue after heel strike, above a stride's first
+/// harmonics.
 const AXIS_FIT_LOWPASS_HZ: f64 = 3.0;
 /// Largest elevation of a 2-DoF fit's flexion axis above the horizontal of the reference pose, °.
 const MAX_FLEXION_AXIS_TILT_DEG: f64 = 20.0;
