@@ -556,7 +556,7 @@ impl ConstrainedLimb {
                 direction_from_flexion: false,
                 two_dof: Some(two),
             };
-            let w = index_range(t_s, after_reference);
+            let w = after.clone();
             let quality = axis_share(&q1, &q, &share_rates(2), w.clone(), &candidate);
             let hinge_share = axis_share(&q1, &q2, &share_rates(2), w, &hinge);
             if hinge_share >= settings.two_dof_distal_below_hinge_share {
@@ -644,7 +644,7 @@ impl ConstrainedLimb {
                     JointHeading { source, held_share: mag.disturbed_share, axis_share: None, trusted }
                 }
             } else if let Some(ax) = axes_in_force[k] {
-                let w = index_range(t_s, after_reference);
+                let w = after.clone();
                 let axis_share =
                     axis_share(corrected_tracks[k - 1], corrected_tracks[k], &share_rates(k), w, &ax);
                 let rating = &raw_delta[k].as_ref().expect("axes imply offsets").1;
