@@ -38,8 +38,9 @@ function rendererRss() {
 
 const profiling = process.argv.includes('--profile');
 
-/** The functions (self time) that fill the profile's busy stretches (no idle sample; `(program)` is the browser's own work: layout, paint, messages) of at
- * least `minMs`: what a long task is made of, without mapping the profiler's clock onto the page's. */
+/** The functions (self time) that fill the profile's busy stretches of at least `minMs` (runs of
+ * samples without idle; `(program)` is the browser's own work: layout, paint, messages): what a long
+ * task is made of, without mapping the profiler's clock onto the page's. */
 function busyStretches(profile, minMs = 50) {
   const nodes = new Map(profile.nodes.map((n) => [n.id, n]));
   const idle = (id) => nodes.get(id).callFrame.functionName === '(idle)';

@@ -157,6 +157,16 @@ pub fn change_earth_frame(q: &Orientation, from: EarthFrame, to: EarthFrame) -> 
     change * q
 }
 
+/// An angle in (−π, π].
+pub fn wrap_pi(a: f64) -> f64 {
+    let r = a.rem_euclid(std::f64::consts::TAU);
+    if r > std::f64::consts::PI {
+        r - std::f64::consts::TAU
+    } else {
+        r
+    }
+}
+
 /// Angle of the rotation between two orientations, radians in [0, π].
 pub fn angle_between(a: &Orientation, b: &Orientation) -> f64 {
     // atan2 of the vector part stays accurate for tiny angles, where acos(w) does not.

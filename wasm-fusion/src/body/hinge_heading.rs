@@ -108,15 +108,7 @@ pub(super) fn fill_gaps(delta: &mut [f64]) -> bool {
     true
 }
 
-/// An angle in (−π, π].
-pub fn wrap_pi(a: f64) -> f64 {
-    let r = a.rem_euclid(std::f64::consts::TAU);
-    if r > std::f64::consts::PI {
-        r - std::f64::consts::TAU
-    } else {
-        r
-    }
-}
+pub use crate::orientation::wrap_pi;
 
 /// The causal counterpart of [`heading_offsets`] for streamed samples: exponentially weighted
 /// sums with time constant `window_s / 2`.

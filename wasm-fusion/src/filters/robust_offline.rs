@@ -20,7 +20,7 @@
 use super::params::Params;
 use super::robust::{Robust, RobustSettings};
 use super::{flags, BatchOutput, OrientationFilter, SampleSeries};
-use crate::orientation::{change_earth_frame, EarthFrame, Orientation};
+use crate::orientation::{change_earth_frame, wrap_pi, EarthFrame, Orientation};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 /// Default heading time constant of the offline filter, s (twice the online one).
@@ -163,10 +163,10 @@ fn whole_recording_offset(orientations: &[Orientation], mag_ut: &[f32]) -> Optio
 ///   bridged by the gyroscope: the rest's field is the one the sensor's frame is known in.
 ///
 /// `ψ_i = ψ_0 − ε C_i + δ · moving_i` over the fresh, undisturbed magnetometer samples is a linear
-/// least-squares fit. The scale is kept only when the model explains most of the heading's variation
+/// least-squares fit. It is kept only when the model explains most of the heading's variation
 /// (residual variance at most half of it: a magnet on the table or a field that varies in space
-/// moves the heading without following `C`) and `|ε|` is below 2 % (a plausible calibration error);
-/// otherwise `δ` is fitted alone. Returns `1 + ε` and `δ` (rad); `None` without rest and movement.
+/// moves the heading without following `C`) and `|ε|` is below 2 % (a plausible calibration error).
+/// Returns `1 + ε` and `δ` (rad); `None` otherwise, or without rest and movement.
 fn gyroscope_scale_and_movement_turn(
     series: &SampleSeries,
     forward: &[(Orientation, u16, Vector3<f64>)],
@@ -197,39 +197,26 @@ fn gyroscope_scale_and_movement_turn(
         let e = q6 * m;
         let psi = e.x.atan2(e.y);
         // Unwrapped: the heading of the field moves continuously between fresh samples.
-        heading = last_psi.map_or(psi, |last| heading + wrap_angle(psi - last));
+        heading = last_psi.map_or(psi, |last| heading + wrap_pi(psi - last));
         last_psi = Some(psi);
         let moving = if fl & flags::REST == 0 { 1.0 } else { 0.0 };
         rows.push((SVector::<f64, 3>::new(1.0, -turn_about_vertical, moving), heading));
     }
-    // Least squares over the unknowns `use_unknown` picks (the others 0), and the residual variance.
-    let fit = |use_unknown: [bool; 3]| {
-        let pick = SVector::<f64, 3>::from_iterator(use_unknown.iter().map(|&u| if u { 1.0 } else { 0.0 }));
-        let (mut normal, mut rhs) = (SMatrix::<f64, 3, 3>::zeros(), SVector::<f64, 3>::zeros());
-        for (row, h) in &rows {
-            let row = row.component_mul(&pick);
-            normal += row * row.transpose();
-            rhs += row * *h;
-        }
-        for k in (0..3).filter(|&k| !use_unknown[k]) {
-            normal[(k, k)] = 1.0;
-        }
-        let x = normal.try_inverse()? * rhs;
-        let residual = rows.iter().map(|(r, h)| (h - r.dot(&x)).powi(2)).sum::<f64>() / rows.len() as f64;
-        x.iter().all(|v| v.is_finite()).then_some((x, residual))
-    };
+    // Least squares for (ψ0, ε, δ), and the residual variance against the heading's own.
+    let (mut normal, mut rhs) = (SMatrix::<f64, 3, 3>::zeros(), SVector::<f64, 3>::zeros());
+    for (row, h) in &rows {
+        normal += row * row.transpose();
+        rhs += row * *h;
+    }
+    let x = normal.try_inverse()? * rhs;
+    if !x.iter().all(|v| v.is_finite()) {
+        return None;
+    }
     let count = rows.len() as f64;
+    let residual = rows.iter().map(|(r, h)| (h - r.dot(&x)).powi(2)).sum::<f64>() / count;
     let mean = rows.iter().map(|(_, h)| h).sum::<f64>() / count;
     let variance = rows.iter().map(|(_, h)| (h - mean) * (h - mean)).sum::<f64>() / count;
-    match fit([true, true, true]) {
-        Some((x, residual)) if x[1].abs() < MAX_SCALE_ERROR && residual <= 0.5 * variance => Some((1.0 + x[1], x[2])),
-        _ => None,
-    }
-}
-
-/// `a` wrapped into (−π, π].
-fn wrap_angle(a: f64) -> f64 {
-    std::f64::consts::PI - (std::f64::consts::PI - a).rem_euclid(std::f64::consts::TAU)
+    (x[1].abs() < MAX_SCALE_ERROR && residual <= 0.5 * variance).then_some((1.0 + x[1], x[2]))
 }
 
 /// What one pass knows about one sample.
